@@ -1,0 +1,769 @@
+"""The checker: resolves every name, type, field and parameter path of a parsed script.
+
+It collects *all* problems, then raises one :class:`~missionseq.lang.diagnostics.ScriptError`.
+What it resolves is kept in a :class:`CheckedScript` (objects, their field assignments, and a
+:class:`~missionseq.model.parameters.ParamRef` for every parameter path in the mission), so the
+interpreter never re-reads strings such as ``"RMAG"``.
+
+Diagnostic codes (see ``docs/language.md`` for the full table):
+
+======  =====================================================================
+E101    duplicate name in ``Create``
+E102    unknown name (with a "did you mean")
+E103    unknown field of a resource type
+E104    value of the wrong type
+E105    value out of range
+E106    bad matrix (shape, symmetry, positive semi-definiteness)
+E107    unknown parameter of an object
+E108    object of the wrong type for this place
+E109    command outside its block (``Vary`` outside ``Target``/``Optimize``...)
+E110    solver block without ``Vary``; solver of the wrong kind
+E111    unknown option in ``{...}``
+E112    unknown function or wrong number of arguments
+E113    not settable (assignment or ``Vary`` target)
+E114    command the engine cannot execute
+E115    stopping condition problem (no value; spacecraft not propagated)
+E116    bad ``Create Array`` dimensions / index
+W201    unknown resource type (accepted, ignored)
+W202    GUI-only field (ignored)
+W203    plot-only command (ignored)
+W204    GMAT optimizer runs on IPOPT
+W205    output path escapes the output folder (written there by base name)
+W206    covariance repaired (opt-in ``CovarianceRepair``)
+======  =====================================================================
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable
+
+from missionseq.lang import ast as A
+from missionseq.lang.diagnostics import DiagnosticBag, did_you_mean
+from missionseq.lang.span import Span
+from missionseq.model import schema as S
+from missionseq.model.matrix_checks import psd_problem
+from missionseq.model.parameters import (
+    APSIS_PARAMETERS, BURN_PARAMETERS, SPACECRAFT_PARAMETERS, TANK_PARAMETERS, ParamRef,
+)
+
+#: Scalar functions: name -> number of arguments.
+SCALAR_FUNCTIONS = {
+    "sin": 1, "cos": 1, "tan": 1, "asin": 1, "acos": 1, "atan": 1, "atan2": 2, "sqrt": 1, "abs": 1,
+    "exp": 1, "log": 1, "log10": 1, "mod": 2, "floor": 1, "ceil": 1, "DegToRad": 1, "RadToDeg": 1,
+    "sinh": 1, "cosh": 1, "tanh": 1, "fix": 1, "max": 2, "min": 2,
+}
+#: Vector/matrix functions: name -> number of arguments.
+MATRIX_FUNCTIONS = {"norm": 1, "cross": 2, "transpose": 1, "inv": 1, "det": 1, "dot": 2, "zeros": 2, "ones": 2,
+                    "eye": 1}
+FUNCTIONS = {**SCALAR_FUNCTIONS, **MATRIX_FUNCTIONS}
+#: Math constants usable as bare names.
+CONSTANTS = {"pi"}
+
+PLOT_ONLY_COMMANDS = ("PenUp", "PenDown", "MarkPoint", "ClearPlot", "UpdateDynamicData", "Global")
+
+VARY_OPTIONS = ("Perturbation", "Lower", "Upper", "MaxStep", "AdditiveScaleFactor", "MultiplicativeScaleFactor")
+ACHIEVE_OPTIONS = ("Tolerance",)
+SOLVER_BLOCK_OPTIONS = ("SolveMode", "ExitMode", "ShowProgressWindow")
+SOLVE_MODES = ("Solve", "RunInitialGuess", "RunCorrected")
+EXIT_MODES = ("DiscardAndContinue", "SaveAndContinue", "Stop")
+ANALYZE_OPTIONS = ("Outputs", "Covariance", "ReportFile")
+PROPAGATE_OPTIONS = ("StopTolerance", "OrbitColor", "StopOnImpact")
+
+SUBSCRIBER_TYPES = ("ReportFile", "EphemerisFile", "XYPlot", "OrbitView")
+
+
+@dataclass(frozen=True, slots=True)
+class ObjectInfo:
+    """A created (or built-in) object."""
+
+    name: str
+    type_name: str
+    span: Span
+    dims: tuple[int, ...] = ()
+    builtin: bool = False
+
+
+@dataclass
+class CheckedScript:
+    """A script that passed the checker, with everything it resolved.
+
+    ``assignments[name]`` lists the resource-section assignments to that object in source order as
+    ``(field path tuple, value, span)``; ``refs`` maps each parameter-path node of the mission to
+    its :class:`ParamRef`; ``calls`` maps each :class:`~missionseq.lang.ast.Call` to ``"function"``
+    or ``"array"``.
+    """
+
+    script: A.Script
+    objects: dict[str, ObjectInfo]
+    assignments: dict[str, list[tuple[tuple[str, ...], A.Expr, Span]]]
+    refs: dict[object, ParamRef]
+    calls: dict[object, str]
+    warnings: list
+    hardware_owner: dict[str, str] = field(default_factory=dict)
+
+    def of_type(self, *types: str) -> list[str]:
+        return [n for n, o in self.objects.items() if o.type_name in types and not o.builtin]
+
+
+class _Checker:
+    def __init__(self, script: A.Script) -> None:
+        self.script = script
+        self.bag = DiagnosticBag()
+        self.objects: dict[str, ObjectInfo] = {}
+        self.assignments: dict[str, list] = {}
+        self.refs: dict[object, ParamRef] = {}
+        self.calls: dict[object, str] = {}
+        self.attached: dict[str, list[str]] = {}  # spacecraft -> hardware names
+        self.hardware_owner: dict[str, str] = {}
+        self._warned_types: set[str] = set()
+
+    # ---------------------------------------------------------------- resources
+    def run(self) -> CheckedScript:
+        for name, type_name in S.BUILTIN_OBJECTS.items():
+            self.objects[name] = ObjectInfo(name, type_name, Span("<builtin>", 0, 0, 0, 0), builtin=True)
+        for stmt in self.script.resources:
+            if isinstance(stmt, A.Create):
+                self._create(stmt)
+        for stmt in self.script.resources:
+            if isinstance(stmt, A.FieldAssign):
+                self._field_assign(stmt)
+        self._collect_hardware()
+        self._block(self.script.mission, stack=())
+        self.bag.raise_if_errors()
+        return CheckedScript(self.script, self.objects, self.assignments, self.refs, self.calls,
+                             list(self.bag.warnings), self.hardware_owner)
+
+    def _create(self, stmt: A.Create) -> None:
+        tname = stmt.type_name
+        known = tname in S.TYPES
+        if not known:
+            self.bag.warn("W201", f"unknown resource type '{tname}' is accepted and ignored", stmt.type_span,
+                          did_you_mean(tname, S.TYPES))
+        elif S.TYPES[tname].unmodelled and tname not in self._warned_types:
+            self._warned_types.add(tname)
+            self.bag.warn("W201", f"resource type '{tname}' is not modelled by missionseq; it is ignored",
+                          stmt.type_span)
+        for cn in stmt.names:
+            prev = self.objects.get(cn.name)
+            if prev is not None:
+                where = "a built-in object" if prev.builtin else f"already created at {prev.span}"
+                self.bag.error("E101", f"'{cn.name}' is {where}", cn.span)
+                continue
+            if tname == "Array":
+                if not cn.dims or len(cn.dims) > 2 or any(d < 1 for d in cn.dims):
+                    self.bag.error("E116", f"Array '{cn.name}' needs dimensions like {cn.name}[3,1]", cn.span)
+            elif cn.dims:
+                self.bag.error("E116", f"only an Array takes dimensions, not a {tname}", cn.span)
+            self.objects[cn.name] = ObjectInfo(cn.name, tname if known else f"?{tname}", cn.span, cn.dims)
+            self.assignments[cn.name] = []
+
+    def _field_assign(self, stmt: A.FieldAssign) -> None:
+        parts = stmt.target.parts
+        spans = stmt.target.part_spans
+        obj = self.objects.get(parts[0])
+        if obj is None:
+            self.bag.error("E102", f"unknown name '{parts[0]}'", spans[0], did_you_mean(parts[0], self.objects))
+            return
+        if obj.type_name.startswith("?") or (obj.type_name in S.TYPES and S.TYPES[obj.type_name].unmodelled):
+            return  # unknown/unmodelled type: fields ignored (warned at Create)
+        if len(parts) == 1:
+            self._assign_data_object(obj, stmt)
+            return
+        spec = self._field_spec(obj, parts[1:], spans[1:], stmt)
+        if spec is None:
+            return
+        if spec.kind == "gui":
+            self.bag.warn("W202", f"GUI field '{'.'.join(parts[1:])}' is ignored", stmt.target.span)
+            return
+        if self._check_value(spec, stmt.value, ".".join(parts), obj):
+            self.assignments.setdefault(obj.name, []).append((tuple(parts[1:]), stmt.value, stmt.span))
+
+    def _assign_data_object(self, obj: ObjectInfo, stmt: A.FieldAssign) -> None:
+        t = obj.type_name
+        if t == "Variable":
+            if self._literal_number(stmt.value) is None:
+                self.bag.error("E104", f"Variable '{obj.name}' takes a number here", stmt.value.span)
+                return
+        elif t == "String":
+            if not isinstance(stmt.value, A.String):
+                self.bag.error("E104", f"String '{obj.name}' takes a quoted string", stmt.value.span)
+                return
+        elif t == "Array":
+            if not isinstance(stmt.value, A.Matrix):
+                self.bag.error("E104", f"Array '{obj.name}' takes a bracketed array like [1 2 3]", stmt.value.span)
+                return
+            rows = self._literal_matrix(stmt.value)
+            if rows is None:
+                return
+            if self._matrix_shape(rows) != self._array_shape(obj):
+                self.bag.error("E116", f"Array '{obj.name}' is {self._array_shape(obj)} but the value is "
+                                       f"{self._matrix_shape(rows)}", stmt.value.span)
+                return
+        else:
+            self.bag.error("E113", f"a {t} cannot be assigned a value; set one of its fields", stmt.target.span)
+            return
+        self.assignments.setdefault(obj.name, []).append(((), stmt.value, stmt.span))
+
+    @staticmethod
+    def _array_shape(obj: ObjectInfo) -> tuple[int, int]:
+        d = obj.dims
+        return (d[0], d[1]) if len(d) == 2 else (d[0], 1) if d else (0, 0)
+
+    @staticmethod
+    def _matrix_shape(rows: list[list[float]]) -> tuple[int, int]:
+        if len(rows) == 1:
+            # [1 2 3] fills an n x 1 or 1 x n array alike; report as a column when it is one row
+            return (len(rows[0]), 1)
+        return (len(rows), len(rows[0]) if rows else 0)
+
+    def _field_spec(self, obj: ObjectInfo, parts, spans, stmt) -> S.FieldSpec | None:
+        t = obj.type_name
+        if obj.builtin:
+            fields = S.SOLAR_SYSTEM_FIELDS if t == "SolarSystem" else S.BODY_FIELDS if t == "CelestialBody" else {}
+            return self._lookup(fields, parts, spans, f"{t} '{obj.name}'")
+        tspec = S.TYPES[t]
+        if len(parts) >= 2 and parts[0] in tspec.nested:
+            group = tspec.nested[parts[0]]
+            if parts[0] == "GravityField":
+                if len(parts) != 3:
+                    self.bag.error("E103", "expected GravityField.<Body>.<Field>", stmt.target.span)
+                    return None
+                if parts[1] not in S.CELESTIAL_BODIES:
+                    self.bag.error("E102", f"unknown body '{parts[1]}'", spans[1],
+                                   did_you_mean(parts[1], S.CELESTIAL_BODIES))
+                    return None
+                return self._lookup(group, parts[2:], spans[2:], "GravityField")
+            return self._lookup(group, parts[1:], spans[1:], parts[0])
+        if len(parts) == 2 and t == "Spacecraft":
+            # Sat.Thruster1.ThrustDirection1 = ...: a field of attached hardware (resolved later)
+            hw = self.objects.get(parts[0])
+            if hw is not None and hw.type_name in S.HARDWARE_TYPES:
+                return self._lookup(S.TYPES[hw.type_name].fields, parts[1:], spans[1:], hw.type_name)
+        if len(parts) == 1 and tspec.passthrough_lowercase and parts[0][:1].islower():
+            return S.ANY
+        return self._lookup(tspec.fields, parts, spans, f"{t} '{obj.name}'")
+
+    def _lookup(self, fields, parts, spans, what) -> S.FieldSpec | None:
+        if len(parts) != 1 or parts[0] not in fields:
+            bad = parts[0] if parts[0] not in fields else parts[1]
+            bad_span = spans[0] if parts[0] not in fields else spans[1]
+            self.bag.error("E103", f"{what} has no field '{bad}'", bad_span, did_you_mean(bad, fields))
+            return None
+        return fields[parts[0]]
+
+    # ---------------------------------------------------------------- values
+    @staticmethod
+    def _literal_number(e: A.Expr) -> float | None:
+        if isinstance(e, A.Number):
+            return e.value
+        if isinstance(e, A.Unary) and isinstance(e.operand, A.Number):
+            return -e.operand.value if e.op == "-" else e.operand.value
+        return None
+
+    def _literal_matrix(self, m: A.Matrix) -> list[list[float]] | None:
+        rows = []
+        for row in m.rows:
+            vals = []
+            for e in row:
+                v = self._literal_number(e)
+                if v is None:
+                    self.bag.error("E104", "array elements must be numbers here", e.span)
+                    return None
+                vals.append(v)
+            rows.append(vals)
+        if rows and any(len(r) != len(rows[0]) for r in rows):
+            self.bag.error("E106", "rows of the array have different lengths", m.span)
+            return None
+        return rows
+
+    def _check_value(self, spec: S.FieldSpec, value: A.Expr, what: str, owner: ObjectInfo) -> bool:
+        k = spec.kind
+        if k == "any":
+            return True
+        if k in ("real", "integer"):
+            v = self._literal_number(value)
+            if v is None:
+                self.bag.error("E104", f"{what} takes a number", value.span)
+                return False
+            if k == "integer" and v != int(v):
+                self.bag.error("E104", f"{what} takes an integer", value.span)
+                return False
+            if spec.lo is not None and (v < spec.lo or (spec.lo_open and v == spec.lo)):
+                rel = ">" if spec.lo_open else ">="
+                self.bag.error("E105", f"{what} must be {rel} {spec.lo:g}, not {v:g}", value.span)
+                return False
+            if spec.hi is not None and v > spec.hi:
+                self.bag.error("E105", f"{what} must be <= {spec.hi:g}, not {v:g}", value.span)
+                return False
+            return True
+        if k == "bool":
+            if not isinstance(value, A.Bool):
+                self.bag.error("E104", f"{what} takes true or false", value.span)
+                return False
+            return True
+        if k == "string":
+            if not isinstance(value, A.String):
+                self.bag.error("E104", f"{what} takes a quoted string", value.span)
+                return False
+            return True
+        if k == "epoch":
+            if isinstance(value, A.String) or self._literal_number(value) is not None:
+                return True
+            self.bag.error("E104", f"{what} takes an epoch (a number or a quoted date)", value.span)
+            return False
+        if k == "enum":
+            name = self._bare_name(value)
+            if name is None or name not in spec.choices:
+                shown = name if name is not None else "this value"
+                self.bag.error("E104", f"{what} cannot be {shown}; choose one of {', '.join(c for c in spec.choices if c)}",
+                               value.span, did_you_mean(name or "", spec.choices))
+                return False
+            return True
+        if k == "ref":
+            name = self._bare_name(value)
+            if name is None:
+                self.bag.error("E104", f"{what} takes the name of a {' or '.join(spec.ref_types) or 'body'}", value.span)
+                return False
+            return self._check_ref(name, value.span, spec, what)
+        if k == "list":
+            if not isinstance(value, A.ListLit):
+                self.bag.error("E104", f"{what} takes a list like {{A, B}}", value.span)
+                return False
+            ok = True
+            for item in value.items:
+                if isinstance(item, A.String) and not spec.ref_types and not spec.builtins:
+                    continue
+                name = self._bare_name(item) if not isinstance(item, A.String) else item.value
+                if name is None:
+                    if spec.ref_types or spec.builtins:
+                        self.bag.error("E104", f"{what} lists names", item.span)
+                        ok = False
+                    continue
+                if spec.ref_types or spec.builtins:
+                    ok &= self._check_ref(name, item.span, spec, what)
+            return ok
+        if k == "matrix":
+            if not isinstance(value, A.Matrix):
+                self.bag.error("E104", f"{what} takes a bracketed array", value.span)
+                return False
+            rows = self._literal_matrix(value)
+            if rows is None:
+                return False
+            if spec.shape is not None:
+                shape = (len(rows), len(rows[0]) if rows else 0)
+                if shape != spec.shape:
+                    self.bag.error("E106", f"{what} must be {spec.shape[0]}x{spec.shape[1]}, not "
+                                           f"{shape[0]}x{shape[1]}", value.span)
+                    return False
+                if what.endswith("OrbitErrorCovariance"):
+                    problem = psd_problem(rows)
+                    if problem is not None:
+                        if self._repair_requested(owner):
+                            self.bag.warn("W206", f"{what} {problem}; it will be repaired as requested "
+                                                  "(CovarianceRepair), and the repair reported", value.span)
+                        else:
+                            self.bag.error("E106", f"{what} {problem}", value.span,
+                                           "fix the matrix, or opt in to a reported repair with "
+                                           f"{owner.name}.CovarianceRepair = NearestPSD (or Correlation)")
+                            return False
+            return True
+        return True
+
+    def _repair_requested(self, owner: ObjectInfo) -> bool:
+        for stmt in self.script.resources:
+            if (isinstance(stmt, A.FieldAssign) and stmt.target.parts == (owner.name, "CovarianceRepair")
+                    and self._bare_name(stmt.value) not in (None, "None")):
+                return True
+        return False
+
+    def _check_ref(self, name: str, span: Span, spec: S.FieldSpec, what: str) -> bool:
+        if name in spec.builtins:
+            return True
+        obj = self.objects.get(name)
+        if obj is None or obj.builtin:
+            cands = [n for n, o in self.objects.items() if o.type_name in spec.ref_types] + list(spec.builtins)
+            self.bag.error("E102", f"unknown name '{name}' for {what}", span, did_you_mean(name, cands))
+            return False
+        if spec.ref_types and obj.type_name not in spec.ref_types:
+            self.bag.error("E108", f"{what} needs a {' or '.join(spec.ref_types)}, but '{name}' is a {obj.type_name}",
+                           span)
+            return False
+        return True
+
+    @staticmethod
+    def _bare_name(e: A.Expr) -> str | None:
+        if isinstance(e, A.Name):
+            return e.dotted
+        if isinstance(e, A.Bool):
+            return e.text
+        if isinstance(e, A.Number):
+            return e.text
+        if isinstance(e, A.String):
+            return e.value
+        if isinstance(e, A.Unary) and e.op == "-" and isinstance(e.operand, A.Name):
+            return "-" + e.operand.dotted
+        return None
+
+    def _collect_hardware(self) -> None:
+        for sc in [n for n, o in self.objects.items() if o.type_name == "Spacecraft"]:
+            names: list[str] = []
+            for path, value, _span in self.assignments.get(sc, []):
+                if path in (("Tanks",), ("Thrusters",), ("AddHardware",), ("PowerSystem",)):
+                    items = value.items if isinstance(value, A.ListLit) else (value,)
+                    for it in items:
+                        n = self._bare_name(it)
+                        if n:
+                            names.append(n)
+                            self.hardware_owner.setdefault(n, sc)
+            self.attached[sc] = names
+
+    # ---------------------------------------------------------------- mission
+    def _block(self, stmts: Iterable[A.Stmt], stack: tuple) -> None:
+        for s in stmts:
+            self._stmt(s, stack)
+
+    def _stmt(self, s: A.Stmt, stack: tuple) -> None:  # noqa: C901 - one dispatch
+        match s:
+            case A.Assign():
+                self._assign_target(s.target)
+                self._expr(s.value)
+            case A.Propagate():
+                self._propagate(s)
+            case A.Maneuver():
+                self._need(s.burn, s.burn_span, ("ImpulsiveBurn",), "Maneuver")
+                self._spacecraft(s.spacecraft)
+            case A.FiniteBurnToggle():
+                self._need(s.burn, s.burn_span, ("FiniteBurn",), s.span and ("BeginFiniteBurn" if s.begin else "EndFiniteBurn"))
+                for sc in s.spacecraft:
+                    self._spacecraft(sc)
+            case A.Vary():
+                blk = self._enclosing(s.solver, s.solver_span, stack, ("Target", "Optimize"), "Vary")
+                self._settable(s.target)
+                if s.initial is not None:
+                    self._expr(s.initial)
+                self._options(s.options, VARY_OPTIONS, "Vary")
+                if blk is not None:
+                    blk["vary"] += 1
+            case A.Achieve():
+                self._enclosing(s.solver, s.solver_span, stack, ("Target",), "Achieve")
+                self._expr(s.goal)
+                self._expr(s.value)
+                self._options(s.options, ACHIEVE_OPTIONS, "Achieve")
+            case A.Minimize():
+                self._enclosing(s.solver, s.solver_span, stack, ("Optimize",), "Minimize")
+                self._expr(s.objective)
+            case A.NonlinearConstraint():
+                self._enclosing(s.solver, s.solver_span, stack, ("Optimize",), "NonlinearConstraint")
+                self._expr(s.lhs)
+                self._expr(s.rhs)
+                self._options(s.options, (), "NonlinearConstraint")
+            case A.Report():
+                self._need(s.file, s.file_span, ("ReportFile",), "Report")
+                for it in s.items:
+                    self._expr(it)
+            case A.Toggle():
+                for t in s.targets:
+                    self._need(t.dotted, t.span, SUBSCRIBER_TYPES, "Toggle")
+            case A.Stop():
+                pass
+            case A.OtherCommand():
+                if s.keyword in PLOT_ONLY_COMMANDS:
+                    self.bag.warn("W203", f"plot-only command '{s.keyword}' is ignored", s.span)
+                else:
+                    self.bag.error("E114", f"missionseq cannot execute the command '{s.keyword}'", s.span,
+                                   did_you_mean(s.keyword, _COMMAND_NAMES))
+            case A.IfBlock():
+                self._cond(s.condition)
+                self._block(s.body, stack)
+                self._block(s.orelse, stack)
+            case A.WhileBlock():
+                self._cond(s.condition)
+                self._block(s.body, stack)
+            case A.ForBlock():
+                obj = self.objects.get(s.var.parts[0])
+                if len(s.var.parts) != 1 or obj is None or obj.type_name != "Variable":
+                    self.bag.error("E108", "a For loop counts with a Variable", s.var.span,
+                                   did_you_mean(s.var.dotted, self.objects))
+                else:
+                    self.refs[s.var] = ParamRef("variable", obj.name, "Variable")
+                for e in (s.start, s.step, s.end):
+                    if e is not None:
+                        self._expr(e)
+                self._block(s.body, stack)
+            case A.SolverBlock():
+                self._solver_block(s, stack)
+            case A.ScriptBlock():
+                self._block(s.body, stack)
+            case A.AnalyzeBlock():
+                self._analyze(s, stack)
+
+    def _solver_block(self, s: A.SolverBlock, stack: tuple) -> None:
+        want = ("DifferentialCorrector",) if s.kind == "Target" else S.OPTIMIZER_TYPES
+        obj = self._need(s.solver, s.solver_span, want, s.kind)
+        if obj is not None and obj.type_name in ("Yukon", "VF13ad", "SNOPT", "FminconOptimizer"):
+            self.bag.warn("W204", f"{obj.type_name} '{obj.name}' runs on IPOPT in missionseq", s.solver_span)
+        for o in s.options:
+            if o.name not in SOLVER_BLOCK_OPTIONS:
+                self.bag.error("E111", f"{s.kind} has no option '{o.name}'", o.span, did_you_mean(o.name, SOLVER_BLOCK_OPTIONS))
+            elif o.name in ("SolveMode", "ExitMode"):
+                allowed = SOLVE_MODES if o.name == "SolveMode" else EXIT_MODES
+                v = self._bare_name(o.value)
+                if v not in allowed:
+                    self.bag.error("E104", f"{o.name} must be one of {', '.join(allowed)}", o.value.span,
+                                   did_you_mean(v or "", allowed))
+        frame = {"kind": s.kind, "solver": s.solver, "vary": 0}
+        self._block(s.body, stack + (frame,))
+        if frame["vary"] == 0:
+            self.bag.error("E110", f"{s.kind} block '{s.solver}' has no Vary command", s.span)
+
+    def _analyze(self, s: A.AnalyzeBlock, stack: tuple) -> None:
+        for m in s.methods:
+            self._need(m.dotted, m.span, S.ANALYSIS_TYPES, "Analyze")
+        self._spacecraft(s.spacecraft)
+        outputs = None
+        for o in s.options:
+            if o.name not in ANALYZE_OPTIONS:
+                self.bag.error("E111", f"Analyze has no option '{o.name}'", o.span, did_you_mean(o.name, ANALYZE_OPTIONS))
+            elif o.name == "Outputs":
+                outputs = o
+                items = o.value.items if isinstance(o.value, A.ListLit) else (o.value,)
+                for it in items:
+                    self._expr(it)
+            elif o.name == "ReportFile":
+                n = self._bare_name(o.value)
+                self._need(n or "", o.value.span, ("ReportFile",), "Analyze ReportFile")
+        if outputs is None:
+            self.bag.error("E111", "Analyze needs {Outputs = {...}}: the values to collect per sample", s.span)
+        self._block(s.body, stack + ({"kind": "Analyze", "solver": "", "vary": 0},))
+
+    def _enclosing(self, solver: str, span: Span, stack: tuple, kinds: tuple, cmd: str):
+        for frame in reversed(stack):
+            if frame["kind"] in kinds and frame["solver"] == solver:
+                return frame
+        inside = [f for f in stack if f["kind"] in kinds]
+        if inside:
+            self.bag.error("E109", f"{cmd} names '{solver}', but the enclosing {inside[-1]['kind']} block uses "
+                                   f"'{inside[-1]['solver']}'", span)
+        else:
+            self.bag.error("E109", f"{cmd} must be inside a {' or '.join(kinds)} block", span)
+        return None
+
+    def _need(self, name: str, span: Span, types: tuple, cmd: str) -> ObjectInfo | None:
+        obj = self.objects.get(name)
+        if obj is None:
+            cands = [n for n, o in self.objects.items() if o.type_name in types]
+            self.bag.error("E102", f"unknown name '{name}'", span, did_you_mean(name, cands or self.objects))
+            return None
+        if obj.type_name not in types:
+            self.bag.error("E108", f"{cmd} needs a {' or '.join(types)}, but '{name}' is a {obj.type_name}", span)
+            return None
+        return obj
+
+    def _spacecraft(self, n: A.Name) -> ObjectInfo | None:
+        if len(n.parts) != 1:
+            self.bag.error("E108", "expected a spacecraft name", n.span)
+            return None
+        return self._need(n.parts[0], n.span, ("Spacecraft",), "this command")
+
+    def _options(self, options, allowed, cmd) -> None:
+        for o in options:
+            if o.name not in allowed:
+                self.bag.error("E111", f"{cmd} has no option '{o.name}'", o.span, did_you_mean(o.name, allowed))
+            else:
+                self._expr(o.value)
+
+    def _propagate(self, s: A.Propagate) -> None:
+        sats: list[str] = []
+        for g in s.groups:
+            self._need(g.propagator, g.propagator_span, ("Propagator",), "Propagate")
+            for sc in g.spacecraft:
+                if self._spacecraft(sc) is not None:
+                    sats.append(sc.parts[0])
+        for o in s.options:
+            if o.name not in PROPAGATE_OPTIONS:
+                self.bag.error("E111", f"Propagate has no option '{o.name}'", o.span, did_you_mean(o.name, PROPAGATE_OPTIONS))
+        for st in s.stops:
+            ref = self._param(st.param)
+            if ref is None:
+                continue
+            if ref.kind == "sc" and ref.owner not in sats:
+                self.bag.error("E115", f"stopping condition on '{ref.owner}', which this Propagate does not move",
+                               st.param.span)
+            if ref.name in APSIS_PARAMETERS:
+                if st.value is not None:
+                    self.bag.error("E115", f"{ref.name} is a stopping condition without a value", st.value.span)
+            elif st.value is None:
+                self.bag.error("E115", f"stopping condition '{st.param.dotted}' needs a value (= ...)", st.param.span)
+            else:
+                self._expr(st.value)
+
+    def _cond(self, c: A.Cond) -> None:
+        if isinstance(c, A.Logical):
+            self._cond(c.left)
+            self._cond(c.right)
+        elif isinstance(c, A.Compare):
+            self._expr(c.left)
+            self._expr(c.right)
+        else:
+            self._expr(c)
+
+    def _expr(self, e: A.Expr) -> None:
+        match e:
+            case A.Number() | A.String() | A.Bool():
+                return
+            case A.Name():
+                if len(e.parts) == 1 and e.parts[0] in CONSTANTS and e.parts[0] not in self.objects:
+                    return
+                self._param(e)
+            case A.Call():
+                self._call(e)
+            case A.Matrix():
+                for row in e.rows:
+                    for x in row:
+                        self._expr(x)
+            case A.ListLit():
+                for x in e.items:
+                    self._expr(x)
+            case A.Unary() | A.Transpose():
+                self._expr(e.operand)
+            case A.Binary():
+                self._expr(e.left)
+                self._expr(e.right)
+            case A.Compare() | A.Logical():
+                self._cond(e)
+
+    def _call(self, e: A.Call) -> None:
+        fname = e.func.dotted
+        obj = self.objects.get(fname) if len(e.func.parts) == 1 else None
+        if obj is not None and obj.type_name == "Array":
+            self.calls[e] = "array"
+            self.refs[e.func] = ParamRef("array", obj.name, "Array")
+            if not 1 <= len(e.args) <= 2:
+                self.bag.error("E116", f"Array '{fname}' takes one or two indices", e.span)
+            for a in e.args:
+                self._expr(a)
+            return
+        if fname not in FUNCTIONS:
+            self.bag.error("E112", f"unknown function '{fname}'", e.func.span,
+                           did_you_mean(fname, list(FUNCTIONS) + [n for n, o in self.objects.items() if o.type_name == "Array"]))
+            return
+        if len(e.args) != FUNCTIONS[fname]:
+            self.bag.error("E112", f"{fname} takes {FUNCTIONS[fname]} argument(s), not {len(e.args)}", e.span)
+        self.calls[e] = "function"
+        for a in e.args:
+            self._expr(a)
+
+    def _assign_target(self, t) -> None:
+        if isinstance(t, A.Call):
+            self._call(t)
+            if self.calls.get(t) != "array":
+                self.bag.error("E113", "only an Array element can be assigned with (...)", t.span)
+            return
+        self._settable(t)
+
+    def _settable(self, t) -> None:
+        if isinstance(t, A.Call):
+            self._call(t)
+            if self.calls.get(t) != "array":
+                self.bag.error("E113", "only an Array element can be set with (...)", t.span)
+            return
+        ref = self._param(t)
+        if ref is None:
+            return
+        ok = ref.kind in ("variable", "array", "string", "field", "hardware") or (
+            ref.kind == "sc" and SPACECRAFT_PARAMETERS.get(ref.name, None) is not None
+            and SPACECRAFT_PARAMETERS[ref.name].settable)
+        if not ok:
+            self.bag.error("E113", f"'{t.dotted}' cannot be set", t.span)
+
+    def _param(self, n: A.Name) -> ParamRef | None:  # noqa: C901 - resolution rules in one place
+        parts, spans = n.parts, n.part_spans
+        obj = self.objects.get(parts[0])
+        if obj is None:
+            self.bag.error("E102", f"unknown name '{parts[0]}'", spans[0], did_you_mean(parts[0], self.objects))
+            return None
+        t = obj.type_name
+        ref: ParamRef | None = None
+        if len(parts) == 1:
+            if t in ("Variable", "Array", "String"):
+                ref = ParamRef(t.lower(), obj.name, t)
+            else:
+                self.bag.error("E108", f"'{obj.name}' is a {t}, not a value; name one of its parameters "
+                                       f"(e.g. {obj.name}.X)" if t == "Spacecraft" else
+                               f"'{obj.name}' is a {t}, not a value", n.span)
+                return None
+        elif t == "Spacecraft":
+            ref = self._sc_param(obj, parts, spans, n)
+        elif t == "ImpulsiveBurn" and len(parts) == 2 and parts[1] in BURN_PARAMETERS:
+            ref = ParamRef("field", obj.name, t, parts[1])
+        elif t in S.TYPES and len(parts) == 2 and parts[1] in S.TYPES[t].fields:
+            spec = S.TYPES[t].fields[parts[1]]
+            if spec.kind not in ("real", "integer", "bool"):
+                self.bag.error("E107", f"{t} field '{parts[1]}' is not a numeric parameter", spans[1])
+                return None
+            ref = ParamRef("field", obj.name, t, parts[1])
+        else:
+            fields = list(S.TYPES[t].fields) if t in S.TYPES else []
+            self.bag.error("E107", f"{t} '{obj.name}' has no parameter '{'.'.join(parts[1:])}'", spans[1],
+                           did_you_mean(parts[1], fields))
+            return None
+        if ref is not None:
+            self.refs[n] = ref
+        return ref
+
+    def _sc_param(self, obj: ObjectInfo, parts, spans, n: A.Name) -> ParamRef | None:
+        name = parts[-1]
+        if len(parts) == 2:
+            if name in SPACECRAFT_PARAMETERS:
+                info = SPACECRAFT_PARAMETERS[name]
+                dep = {"frame": "EarthMJ2000Eq", "body": "Earth", "none": ""}[info.dependency]
+                return ParamRef("sc", obj.name, "Spacecraft", name, dep)
+            if name in S.SPACECRAFT.fields and S.SPACECRAFT.fields[name].kind in ("real",):
+                return ParamRef("field", obj.name, "Spacecraft", name)
+            self.bag.error("E107", f"Spacecraft '{obj.name}' has no parameter '{name}'", spans[1],
+                           did_you_mean(name, list(SPACECRAFT_PARAMETERS) + self.attached.get(obj.name, [])))
+            return None
+        if len(parts) == 3:
+            mid = parts[1]
+            hw = self.objects.get(mid)
+            if hw is not None and hw.type_name in S.HARDWARE_TYPES:
+                if mid not in self.attached.get(obj.name, []):
+                    self.bag.error("E107", f"'{mid}' is not attached to '{obj.name}' (add it to Tanks or Thrusters)",
+                                   spans[1])
+                    return None
+                fields = {**S.TYPES[hw.type_name].fields, **(TANK_PARAMETERS if "Tank" in hw.type_name else {})}
+                spec = fields.get(name)
+                if spec is None or (isinstance(spec, S.FieldSpec) and spec.kind not in ("real", "integer", "bool")):
+                    self.bag.error("E107", f"{hw.type_name} '{mid}' has no numeric parameter '{name}'", spans[2],
+                                   did_you_mean(name, fields))
+                    return None
+                return ParamRef("hardware", obj.name, "Spacecraft", name, sub=mid)
+            info = SPACECRAFT_PARAMETERS.get(name)
+            if info is None or info.dependency == "none":
+                self.bag.error("E107", f"'{name}' is not a parameter that takes a dependency", spans[2],
+                               did_you_mean(name, SPACECRAFT_PARAMETERS))
+                return None
+            dep_obj = self.objects.get(mid)
+            if info.dependency == "frame":
+                if dep_obj is None or dep_obj.type_name != "CoordinateSystem":
+                    self.bag.error("E102", f"'{name}' depends on a coordinate system; '{mid}' is not one", spans[1],
+                                   did_you_mean(mid, [k for k, o in self.objects.items() if o.type_name == "CoordinateSystem"]))
+                    return None
+            else:
+                if dep_obj is None or dep_obj.type_name != "CelestialBody":
+                    self.bag.error("E102", f"'{name}' depends on a celestial body; '{mid}' is not one", spans[1],
+                                   did_you_mean(mid, S.CELESTIAL_BODIES))
+                    return None
+            return ParamRef("sc", obj.name, "Spacecraft", name, mid)
+        self.bag.error("E107", f"'{n.dotted}' is not a parameter path", n.span)
+        return None
+
+
+_COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "Target", "Optimize", "Vary",
+                  "Achieve", "Minimize", "NonlinearConstraint", "Report", "Toggle", "Stop", "If", "While", "For",
+                  "BeginScript", "Analyze") + PLOT_ONLY_COMMANDS
+
+
+def check(script: A.Script) -> CheckedScript:
+    """Check a parsed script; raise :class:`ScriptError` listing every problem found."""
+    return _Checker(script).run()

@@ -1,0 +1,94 @@
+"""Parameters a script can read: ``Sat.X``, ``Sat.Earth.SMA``, ``Sat.ElapsedDays``, ``Burn.Element1``.
+
+Pure data (no numerics). Each :class:`ParamInfo` says what owner type it belongs to and which
+dependency it takes: ``frame`` (a coordinate system; default ``EarthMJ2000Eq``, as in GMAT),
+``body`` (a celestial body; default ``Earth``) or ``none``. The checker resolves every parameter
+path in a script to a :class:`ParamRef` once; the interpreter evaluates those.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from missionseq.model.schema import EPOCH_FORMATS
+
+
+@dataclass(frozen=True, slots=True)
+class ParamInfo:
+    name: str
+    dependency: str  # "frame" | "body" | "none"
+    unit: str = ""
+    kind: str = "real"  # "real" | "string"
+    settable: bool = False
+    doc: str = ""
+
+
+def _p(names: str, dependency: str, unit: str = "", **kw) -> dict[str, ParamInfo]:
+    return {n: ParamInfo(n, dependency, unit, **kw) for n in names.split()}
+
+
+SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
+    **_p("X Y Z", "frame", "km", settable=True),
+    **_p("VX VY VZ", "frame", "km/s", settable=True),
+    **_p("INC RAAN AOP", "frame", "deg"),
+    **_p("HX HY HZ HMAG", "frame", "km^2/s"),
+    **_p("SMA RadPer RadApo RMAG Altitude", "body", "km"),
+    **_p("VMAG", "body", "km/s"),
+    **_p("ECC", "body", ""),
+    **_p("TA MA EA HA", "body", "deg"),
+    **_p("Energy C3Energy", "body", "km^2/s^2"),
+    **_p("OrbitPeriod", "body", "s"),
+    **_p("MeanMotion", "body", "rad/s"),
+    # Apsis stopping conditions: zero crossings of r.v about the body
+    **_p("Periapsis Apoapsis", "body", "", doc="stopping conditions only"),
+    **_p("ElapsedSecs", "none", "s"),
+    **_p("ElapsedDays", "none", "day"),
+    **_p("CurrA1MJD", "none", "day"),
+    **{f: ParamInfo(f, "none", "day") for f in EPOCH_FORMATS if f.endswith("ModJulian")},
+    **{f: ParamInfo(f, "none", "", kind="string") for f in EPOCH_FORMATS if f.endswith("Gregorian")},
+    **_p("TotalMass DryMass", "none", "kg"),
+    **_p("Cr Cd SRPArea DragArea", "none", ""),
+}
+
+#: Parameters that may stand in a stopping condition without a value.
+APSIS_PARAMETERS = ("Periapsis", "Apoapsis")
+
+#: Per-hardware parameters reached through the spacecraft: ``Sat.Tank1.FuelMass``.
+TANK_PARAMETERS = _p("FuelMass", "none", "kg", settable=True)
+
+#: Parameters of an ImpulsiveBurn: ``Burn.Element1`` (settable, Vary-able) and its components.
+BURN_PARAMETERS = {
+    **_p("Element1 Element2 Element3", "none", "km/s", settable=True),
+}
+
+GREGORIAN = tuple(f for f in EPOCH_FORMATS if f.endswith("Gregorian"))
+
+
+@dataclass(frozen=True, slots=True)
+class ParamRef:
+    """A resolved parameter reference.
+
+    ``owner`` is a resource name; ``owner_type`` its type. ``kind`` tells how to read it:
+
+    - ``"sc"``: a spacecraft parameter ``name`` with dependency ``dep`` (a frame or body name),
+    - ``"field"``: a resource field ``name`` (``Burn.Element1``, ``Prop.Accuracy``, ``Sat.DryMass``),
+    - ``"hardware"``: ``Sat.Tank1.FuelMass`` (``sub`` = ``Tank1``) or ``Sat.Thruster1.ThrustDirection1``,
+    - ``"variable"``: a Variable; ``"array"``: a whole Array; ``"string"``: a String.
+    """
+
+    kind: str
+    owner: str
+    owner_type: str
+    name: str = ""
+    dep: str = ""
+    sub: str = ""
+
+    @property
+    def label(self) -> str:
+        parts = [self.owner]
+        if self.sub:
+            parts.append(self.sub)
+        if self.dep:
+            parts.append(self.dep)
+        if self.name:
+            parts.append(self.name)
+        return ".".join(parts)

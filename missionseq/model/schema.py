@@ -1,0 +1,357 @@
+"""What each resource type accepts: fields, their kinds, defaults and allowed values.
+
+Pure data, no numerics: the checker (:mod:`missionseq.lang.checker`) reads it to validate
+``Create`` statements and field assignments, and :mod:`missionseq.model.build` reads it to fill
+defaults. Defaults are GMAT's (R2026a user guide) unless a comment says otherwise.
+
+Field kinds
+-----------
+``real``, ``integer``, ``bool``, ``string``, ``enum`` (``choices``), ``ref`` (a resource of one of
+``ref_types``, or one of the built-in names in ``builtins``), ``list`` (of refs or strings),
+``matrix`` (a numeric array, ``shape`` fixed or None), ``epoch`` (a number or a string, read with
+the owner's ``DateFormat``), ``any`` (accepted, unchecked), ``gui`` (accepted and ignored with a
+warning: 3-D views, colours, window geometry).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping
+
+EPOCH_FORMATS = tuple(
+    f"{scale}{kind}" for scale in ("A1", "TAI", "UTC", "TT", "TDB") for kind in ("ModJulian", "Gregorian")
+)
+
+CELESTIAL_BODIES = (
+    "Sun", "Mercury", "Venus", "Earth", "Luna", "Mars", "Jupiter", "Saturn", "Uranus", "Neptune", "Pluto",
+)
+SPECIAL_POINTS = ("SolarSystemBarycenter", "EarthMoonBarycenter")
+BUILTIN_COORDINATE_SYSTEMS = ("EarthMJ2000Eq", "EarthMJ2000Ec", "EarthFixed", "EarthICRF")
+
+INTEGRATOR_TYPES = (
+    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853",
+)
+OPTIMIZER_TYPES = ("IpoptOptimizer", "Yukon", "VF13ad", "SNOPT", "FminconOptimizer")
+
+
+@dataclass(frozen=True, slots=True)
+class FieldSpec:
+    """One settable field of a resource type."""
+
+    kind: str
+    default: object = None
+    choices: tuple[str, ...] = ()
+    ref_types: tuple[str, ...] = ()
+    builtins: tuple[str, ...] = ()
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    shape: tuple[int, ...] | None = None
+    doc: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class TypeSpec:
+    """A resource type: its fields, and patterns of fields (``ThrustDirection1``..., IPOPT options)."""
+
+    name: str
+    fields: Mapping[str, FieldSpec]
+    doc: str = ""
+    category: str = "resource"
+    #: nested field groups such as ForceModel ``GravityField.<Body>.<Field>``: prefix -> fields
+    nested: Mapping[str, Mapping[str, FieldSpec]] = field(default_factory=dict)
+    #: any lower-case field is passed through (IPOPT's own options)
+    passthrough_lowercase: bool = False
+    #: the type is accepted but not modelled (warning once on Create)
+    unmodelled: bool = False
+
+
+def _real(default=None, lo=None, hi=None, lo_open=False, doc=""):
+    return FieldSpec("real", default, lo=lo, hi=hi, lo_open=lo_open, doc=doc)
+
+
+def _int(default=None, lo=None, hi=None, doc=""):
+    return FieldSpec("integer", default, lo=lo, hi=hi, doc=doc)
+
+
+def _bool(default=False, doc=""):
+    return FieldSpec("bool", default, doc=doc)
+
+
+def _enum(default, *choices, doc=""):
+    return FieldSpec("enum", default, choices=tuple(choices), doc=doc)
+
+
+def _ref(*types, default=None, builtins=(), doc=""):
+    return FieldSpec("ref", default, ref_types=tuple(types), builtins=tuple(builtins), doc=doc)
+
+
+def _list(*types, default=(), builtins=(), doc=""):
+    return FieldSpec("list", default, ref_types=tuple(types), builtins=tuple(builtins), doc=doc)
+
+
+def _str(default="", doc=""):
+    return FieldSpec("string", default, doc=doc)
+
+
+GUI = FieldSpec("gui")
+ANY = FieldSpec("any")
+
+_POINT_TYPES = ("Spacecraft", "LibrationPoint", "Barycenter", "GroundStation")
+_POINT_BUILTINS = CELESTIAL_BODIES + SPECIAL_POINTS
+_CS_REF = _ref("CoordinateSystem", default="EarthMJ2000Eq", builtins=BUILTIN_COORDINATE_SYSTEMS)
+
+_GUI_FIELDS = (
+    "OrbitColor", "TargetColor", "ModelFile", "ModelOffsetX", "ModelOffsetY", "ModelOffsetZ",
+    "ModelRotationX", "ModelRotationY", "ModelRotationZ", "ModelScale", "UpperLeft", "Size",
+    "RelativeZOrder", "Maximized", "ShowPlot", "ShowLabels", "PlotTitle", "Grid", "SolverIterations",
+    "DataCollectFrequency", "UpdatePlotFrequency", "NumPointsToRedraw", "ShowGrid", "ShowLegend",
+    "Color", "Colors", "OrbitColors",
+)
+
+
+def _gui(*names):
+    return {n: GUI for n in (_GUI_FIELDS + names)}
+
+
+SPACECRAFT = TypeSpec(
+    "Spacecraft",
+    {
+        "DateFormat": _enum("TAIModJulian", *EPOCH_FORMATS),
+        "Epoch": FieldSpec("epoch", "21545", doc="in DateFormat; GMAT's default 21545 TAIModJulian"),
+        "CoordinateSystem": _CS_REF,
+        "DisplayStateType": _enum("Cartesian", "Cartesian", "Keplerian"),
+        "AnomalyType": _enum("TA", "TA", "MA", "EA", "HA"),
+        **{k: _real(v) for k, v in dict(X=7100.0, Y=0.0, Z=1300.0, VX=0.0, VY=7.35, VZ=1.0).items()},
+        "SMA": _real(), "ECC": _real(lo=0.0), "INC": _real(), "RAAN": _real(), "AOP": _real(),
+        "TA": _real(), "MA": _real(), "EA": _real(), "HA": _real(),
+        "DryMass": _real(850.0, lo=0.0), "Cd": _real(2.2, lo=0.0), "Cr": _real(1.8, lo=0.0),
+        "DragArea": _real(15.0, lo=0.0), "SRPArea": _real(1.0, lo=0.0),
+        "Tanks": _list("ChemicalTank", "ElectricTank"),
+        "Thrusters": _list("ChemicalThruster", "ElectricThruster"),
+        "PowerSystem": _ref("SolarPowerSystem", "NuclearPowerSystem"),
+        "AddHardware": _list("ChemicalTank", "ElectricTank", "ChemicalThruster", "ElectricThruster",
+                             "SolarPowerSystem", "NuclearPowerSystem"),
+        "OrbitErrorCovariance": FieldSpec("matrix", None, shape=(6, 6),
+                                          doc="6x6 km, km/s; symmetric positive semi-definite"),
+        "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
+                                  doc="opt-in repair of a non-PSD OrbitErrorCovariance (extension)"),
+        "Id": _str("SatId"), "NAIFId": _int(), "NAIFIdReferenceFrame": _int(),
+        "SPADSRPFile": ANY, "SPADSRPScaleFactor": ANY, "Attitude": ANY,
+        **_gui(),
+    },
+    doc="A spacecraft: epoch, orbit state, masses, hardware.",
+)
+
+_TANK_COMMON = {
+    "FuelMass": _real(756.0, lo=0.0), "AllowNegativeFuelMass": _bool(False),
+}
+CHEMICAL_TANK = TypeSpec("ChemicalTank", {
+    **_TANK_COMMON, "Pressure": _real(1500.0, lo=0.0), "Temperature": _real(20.0),
+    "RefTemperature": _real(20.0), "Volume": _real(0.75, lo=0.0), "FuelDensity": _real(1260.0, lo=0.0),
+    "PressureModel": _enum("PressureRegulated", "PressureRegulated", "BlowDown"),
+})
+ELECTRIC_TANK = TypeSpec("ElectricTank", dict(_TANK_COMMON))
+
+_DIRECTION = {
+    "CoordinateSystem": _ref("CoordinateSystem", default="Local", builtins=("Local",) + BUILTIN_COORDINATE_SYSTEMS),
+    "Origin": _ref(*_POINT_TYPES, default="Earth", builtins=_POINT_BUILTINS),
+    "Axes": _enum("VNB", "VNB", "LVLH", "MJ2000Eq", "SpacecraftBody"),
+}
+_THRUSTER_COMMON = {
+    **_DIRECTION,
+    "ThrustDirection1": _real(1.0), "ThrustDirection2": _real(0.0), "ThrustDirection3": _real(0.0),
+    "DutyCycle": _real(1.0, lo=0.0, hi=1.0), "ThrustScaleFactor": _real(1.0, lo=0.0),
+    "DecrementMass": _bool(False), "Tank": _list("ChemicalTank", "ElectricTank"),
+    "MixRatio": FieldSpec("matrix", None), "GravitationalAccel": _real(9.81, lo=0.0, lo_open=True),
+}
+CHEMICAL_THRUSTER = TypeSpec("ChemicalThruster", {
+    **_THRUSTER_COMMON,
+    **{f"C{i}": _real(10.0 if i == 1 else 0.0) for i in range(1, 17)},
+    **{f"K{i}": _real(300.0 if i == 1 else 0.0) for i in range(1, 17)},
+    "C_UNITS": ANY, "K_UNITS": ANY,
+})
+ELECTRIC_THRUSTER = TypeSpec("ElectricThruster", {
+    **_THRUSTER_COMMON,
+    "ThrustModel": _enum("ConstantThrustAndIsp", "ConstantThrustAndIsp", "FixedEfficiency", "ThrustMassPolynomial"),
+    "ConstantThrust": _real(0.237, lo=0.0, doc="N"), "Isp": _real(4200.0, lo=0.0, lo_open=True, doc="s"),
+    "FixedEfficiency": _real(0.7, lo=0.0, hi=1.0), "MaximumUsablePower": _real(7.266, lo=0.0),
+    "MinimumUsablePower": _real(0.638, lo=0.0),
+    **{f"ThrustCoeff{i}": _real(0.0) for i in range(1, 6)},
+    **{f"MassFlowCoeff{i}": _real(0.0) for i in range(1, 6)},
+})
+_POWER = {"InitialMaxPower": _real(1.2, lo=0.0, doc="kW"), "PowerMargin": _real(5.0), "BusCoeff1": _real(0.3),
+          "BusCoeff2": _real(0.0), "BusCoeff3": _real(0.0), "EpochFormat": ANY, "InitialEpoch": ANY,
+          "DecayRate": _real(5.0)}
+SOLAR_POWER = TypeSpec("SolarPowerSystem", {**_POWER, **{f"SolarCoeff{i}": _real(0.0) for i in range(1, 6)},
+                                             "ShadowModel": ANY, "ShadowBodies": ANY})
+NUCLEAR_POWER = TypeSpec("NuclearPowerSystem", dict(_POWER))
+
+IMPULSIVE_BURN = TypeSpec("ImpulsiveBurn", {
+    **_DIRECTION,
+    "Element1": _real(0.0, doc="km/s"), "Element2": _real(0.0), "Element3": _real(0.0),
+    "DecrementMass": _bool(False), "Tank": _list("ChemicalTank", "ElectricTank"),
+    "Isp": _real(300.0, lo=0.0, lo_open=True), "GravitationalAccel": _real(9.81, lo=0.0, lo_open=True),
+    "VectorFormat": _enum("Cartesian", "Cartesian"),
+})
+FINITE_BURN = TypeSpec("FiniteBurn", {
+    "Thrusters": _list("ChemicalThruster", "ElectricThruster"),
+    "ThrottleLogicAlgorithm": _enum("MaxNumberOfThrusters", "MaxNumberOfThrusters", "MinimumThrust"),
+    "VectorFormat": ANY,
+})
+
+_GRAVITY_FIELD = {
+    "Degree": _int(4, lo=0, hi=360), "Order": _int(4, lo=0, hi=360),
+    "PotentialFile": _str("JGM2.cof"), "StmLimit": _int(100, lo=0), "TideModel": _enum("None", "None", "Solid", "SolidAndPole"),
+}
+FORCE_MODEL = TypeSpec("ForceModel", {
+    "CentralBody": _ref(default="Earth", builtins=CELESTIAL_BODIES),
+    "PrimaryBodies": _list(builtins=CELESTIAL_BODIES, default=None),
+    "PointMasses": _list(builtins=CELESTIAL_BODIES, default=None),
+    "Drag": _enum("None", "None"), "SRP": FieldSpec("bool", False),
+    "RelativisticCorrection": FieldSpec("bool", False),
+    "ErrorControl": _enum("RSSStep", "RSSStep", "RSSState", "LargestStep", "LargestState", "None"),
+    "UserDefined": ANY,
+}, nested={
+    "GravityField": _GRAVITY_FIELD,
+    "SRP": {"Flux": _real(1367.0, lo=0.0, doc="W/m^2 at 1 AU"), "Nominal_Sun": _real(149597870.691, lo=0.0),
+            "SRPModel": _enum("Spherical", "Spherical"), "Flux_Pressure": _real(4.55982118135874e-06)},
+    "Drag": {"AtmosphereModel": ANY, "F107": ANY, "F107A": ANY, "MagneticIndex": ANY},
+})
+PROPAGATOR = TypeSpec("Propagator", {
+    "FM": _ref("ForceModel"),
+    "Type": _enum("RungeKutta89", *INTEGRATOR_TYPES),
+    "InitialStepSize": _real(60.0, lo=0.0, lo_open=True), "Accuracy": _real(9.999999999999999e-12, lo=0.0, lo_open=True),
+    "MinStep": _real(0.001, lo=0.0), "MaxStep": _real(2700.0, lo=0.0, lo_open=True),
+    "MaxStepAttempts": _int(50, lo=1), "StopIfAccuracyIsViolated": _bool(True),
+})
+COORDINATE_SYSTEM = TypeSpec("CoordinateSystem", {
+    "Origin": _ref(*_POINT_TYPES, default="Earth", builtins=_POINT_BUILTINS),
+    "Axes": _enum("MJ2000Eq", "MJ2000Eq", "MJ2000Ec", "ObjectReferenced", "BodyFixed", "BodyInertial", "ICRF"),
+    "Primary": _ref(*_POINT_TYPES, builtins=_POINT_BUILTINS),
+    "Secondary": _ref(*_POINT_TYPES, builtins=_POINT_BUILTINS),
+    "XAxis": _enum("", "", "R", "V", "N", "-R", "-V", "-N"),
+    "YAxis": _enum("", "", "R", "V", "N", "-R", "-V", "-N"),
+    "ZAxis": _enum("", "", "R", "V", "N", "-R", "-V", "-N"),
+    "Epoch": ANY, "UpdateInterval": ANY, "OverrideOriginInterval": ANY,
+})
+LIBRATION_POINT = TypeSpec("LibrationPoint", {
+    "Primary": _ref("Barycenter", default="Sun", builtins=_POINT_BUILTINS),
+    "Secondary": _ref("Barycenter", default="Earth", builtins=_POINT_BUILTINS),
+    "Point": _enum("L1", "L1", "L2", "L3", "L4", "L5"),
+    **_gui(),
+})
+BARYCENTER = TypeSpec("Barycenter", {"BodyNames": _list(builtins=CELESTIAL_BODIES), **_gui()})
+
+VARIABLE = TypeSpec("Variable", {"Value": _real(0.0)}, category="data")
+ARRAY = TypeSpec("Array", {}, category="data")
+STRING = TypeSpec("String", {"Value": _str("")}, category="data")
+
+REPORT_FILE = TypeSpec("ReportFile", {
+    "Filename": _str(""), "Precision": _int(16, lo=1, hi=17), "Add": _list(default=()),
+    "WriteHeaders": _bool(True), "LeftJustify": FieldSpec("bool", True), "ZeroFill": FieldSpec("bool", False),
+    "FixedWidth": _bool(True), "Delimiter": _str(" "), "ColumnWidth": _int(23, lo=1),
+    "WriteReport": _bool(True), **_gui(),
+}, category="subscriber")
+EPHEMERIS_FILE = TypeSpec("EphemerisFile", {
+    "Spacecraft": _ref("Spacecraft"), "Filename": _str(""),
+    "FileFormat": _enum("CCSDS-OEM", "CCSDS-OEM"),
+    "EpochFormat": _enum("UTCGregorian", *EPOCH_FORMATS), "InitialEpoch": ANY, "FinalEpoch": ANY,
+    "StepSize": ANY, "Interpolator": _enum("Lagrange", "Lagrange", "Hermite"),
+    "InterpolationOrder": _int(7, lo=1, hi=15), "StateType": _enum("Cartesian", "Cartesian"),
+    "CoordinateSystem": _CS_REF, "WriteEphemeris": _bool(True), "OutputFormat": ANY,
+    "IncludeEventBoundaries": ANY, "DistanceUnit": ANY, **_gui(),
+}, category="subscriber")
+XY_PLOT = TypeSpec("XYPlot", {"XVariable": ANY, "YVariables": _list(default=()), **_gui()}, category="subscriber")
+ORBIT_VIEW = TypeSpec("OrbitView", {
+    "Add": _list(default=()), "CoordinateSystem": _CS_REF,
+    **_gui("ViewPointReference", "ViewPointVector", "ViewDirection", "ViewScaleFactor", "ViewUpCoordinateSystem",
+           "ViewUpAxis", "EclipticPlane", "XYPlane", "WireFrame", "Axes", "SunLine", "UseInitialView",
+           "StarCount", "EnableStars", "EnableConstellations", "MinFOV", "MaxFOV", "InitialFOV",
+           "DrawObject", "OrbitColor", "TargetColor", "ViewPointRef", "ViewPointVectorVector",
+           "DataCollectFrequency"),
+}, category="subscriber")
+
+DIFFERENTIAL_CORRECTOR = TypeSpec("DifferentialCorrector", {
+    "ShowProgress": _bool(True), "ReportStyle": _enum("Normal", "Normal", "Concise", "Verbose", "Debug"),
+    "ReportFile": _str(""), "MaximumIterations": _int(25, lo=1),
+    "DerivativeMethod": _enum("ForwardDifference", "ForwardDifference", "BackwardDifference", "CentralDifference"),
+    "Algorithm": _enum("NewtonRaphson", "NewtonRaphson", "Broyden", "ModifiedBroyden"),
+}, category="solver")
+_OPT_COMMON = {
+    "ShowProgress": _bool(True), "ReportStyle": _enum("Normal", "Normal", "Concise", "Verbose", "Debug"),
+    "ReportFile": _str(""), "MaximumIterations": _int(200, lo=1),
+    "DerivativeMethod": _enum("ForwardDifference", "ForwardDifference", "CentralDifference"),
+    "Tolerance": _real(1e-8, lo=0.0, lo_open=True), "FeasibilityTolerance": _real(1e-6, lo=0.0, lo_open=True),
+    "OptimalityTolerance": _real(1e-8, lo=0.0, lo_open=True), "MaximumFunctionEvals": _int(1000, lo=1),
+}
+IPOPT_OPTIMIZER = TypeSpec("IpoptOptimizer", dict(_OPT_COMMON), category="solver", passthrough_lowercase=True)
+_GMAT_OPTIMIZERS = {
+    name: TypeSpec(name, {**_OPT_COMMON, "MajorIterationsLimit": ANY, "MajorOptimalityTolerance": ANY,
+                          "MajorFeasibilityTolerance": ANY, "TotalIterationsLimit": ANY, "OutputFileName": ANY,
+                          "AbsoluteTolerance": ANY, "RelativeTolerance": ANY, "UseCentralDifferences": ANY,
+                          "FeasibilityMode": ANY, "HessianUpdateMethod": ANY, "MaximumElasticWeight": ANY,
+                          "TimeFactor": ANY, "Display": ANY, "TolX": ANY, "TolFun": ANY, "TolCon": ANY,
+                          "MaxIter": ANY, "MaxFunEvals": ANY, "DiffMaxChange": ANY, "DiffMinChange": ANY,
+                          "UseFdJacobian": ANY, "FunctionTolerance": ANY},
+                 category="solver")
+    for name in ("Yukon", "VF13ad", "SNOPT", "FminconOptimizer")
+}
+
+UNSCENTED_TRANSFORM = TypeSpec("UnscentedTransform", {
+    "Alpha": _real(1.0, lo=0.0, lo_open=True), "Beta": _real(0.0), "Kappa": _real(0.0),
+}, category="analysis", doc="Extension: unscented transform (2L+1 sigma points).")
+LINEAR_COVARIANCE = TypeSpec("LinearCovariance", {
+    "PositionStep": _real(1.0, lo=0.0, lo_open=True, doc="km"),
+    "VelocityStep": _real(5e-5, lo=0.0, lo_open=True, doc="km/s"),
+    "Scheme": _enum("Forward", "Forward", "Central"),
+}, category="analysis", doc="Extension: finite-difference linear covariance.")
+MONTE_CARLO = TypeSpec("MonteCarlo", {
+    "Samples": _int(1000, lo=2), "Seed": _int(0, lo=0),
+}, category="analysis", doc="Extension: Monte Carlo sampling.")
+
+#: Types GMAT scripts create that the engine accepts and ignores (one warning each).
+UNMODELLED_TYPES = (
+    "OpenFramesInterface", "OpenFramesView", "GroundTrackPlot", "OrbitView3D", "Enhanced3DView",
+    "DynamicDataDisplay", "EventLocator", "ContactLocator", "EclipseLocator", "SolarSystem",
+)
+
+TYPES: dict[str, TypeSpec] = {
+    t.name: t
+    for t in (
+        SPACECRAFT, CHEMICAL_TANK, ELECTRIC_TANK, CHEMICAL_THRUSTER, ELECTRIC_THRUSTER, SOLAR_POWER,
+        NUCLEAR_POWER, IMPULSIVE_BURN, FINITE_BURN, FORCE_MODEL, PROPAGATOR, COORDINATE_SYSTEM,
+        LIBRATION_POINT, BARYCENTER, VARIABLE, ARRAY, STRING, REPORT_FILE, EPHEMERIS_FILE, XY_PLOT,
+        ORBIT_VIEW, DIFFERENTIAL_CORRECTOR, IPOPT_OPTIMIZER, *_GMAT_OPTIMIZERS.values(),
+        UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO,
+    )
+}
+for _name in UNMODELLED_TYPES:
+    TYPES[_name] = TypeSpec(_name, {}, category="unmodelled", unmodelled=True)
+
+HARDWARE_TYPES = ("ChemicalTank", "ElectricTank", "ChemicalThruster", "ElectricThruster",
+                  "SolarPowerSystem", "NuclearPowerSystem")
+SOLVER_TYPES = ("DifferentialCorrector",) + OPTIMIZER_TYPES
+ANALYSIS_TYPES = ("UnscentedTransform", "LinearCovariance", "MonteCarlo")
+
+#: Objects that exist without a Create (GMAT's defaults).
+BUILTIN_OBJECTS: dict[str, str] = {
+    **{b: "CelestialBody" for b in CELESTIAL_BODIES},
+    **{p: "SpecialPoint" for p in SPECIAL_POINTS},
+    **{c: "CoordinateSystem" for c in BUILTIN_COORDINATE_SYSTEMS},
+    "SolarSystem": "SolarSystem",
+}
+
+#: Fields of the built-in bodies a script may set (``Earth.Mu = ...``).
+BODY_FIELDS = {
+    "Mu": _real(lo=0.0, lo_open=True, doc="km^3/s^2"), "EquatorialRadius": _real(lo=0.0, lo_open=True, doc="km"),
+    "Flattening": _real(lo=0.0), "NAIFId": ANY, "OrbitColor": GUI, "TargetColor": GUI, "TextureMapFileName": GUI,
+    "PosVelSource": ANY, "CentralBody": ANY, "RotationDataSource": ANY, "OrientationEpoch": ANY,
+    "SpinAxisRAConstant": ANY, "SpinAxisRARate": ANY, "SpinAxisDECConstant": ANY, "SpinAxisDECRate": ANY,
+    "RotationConstant": ANY, "RotationRate": ANY, "EopFileName": ANY, "NutationUpdateInterval": ANY,
+    "3DModelFile": GUI,
+}
+SOLAR_SYSTEM_FIELDS = {
+    "EphemerisSource": _enum("DE421", "DE421", "DE405", "DE424", "DE430"),
+    "EphemerisUpdateInterval": ANY, "UseTTForEphemeris": ANY, "DSEphemFile": ANY, "SPKFilename": ANY,
+    "LSKFilename": ANY, "PCKFilename": ANY, "AnalyticModel": ANY,
+}
