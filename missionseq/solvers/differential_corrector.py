@@ -1,0 +1,308 @@
+"""GMAT's differential corrector on plain callables: ``solve(residual, variables, tolerances)``.
+
+Follows ``DifferentialCorrector.cpp`` (GMAT R2026a):
+
+* every pass starts with a *nominal* evaluation; the solve has converged when
+  ``|achieved - desired| <= tolerance`` for every goal;
+* at most ``max_iterations`` nominal passes are run (GMAT: "maximum number of nominal passes");
+* the step is ``delta = -H r`` with ``H`` the inverse (square) or pseudo-inverse of the
+  Jacobian, in scaled variables; if any ``|delta_i| > MaxStep_i`` the whole step is multiplied by
+  ``min_i MaxStep_i / |delta_i|``; then each variable is clamped to its bounds;
+* NewtonRaphson recomputes the Jacobian by finite differences every pass; Broyden and
+  ModifiedBroyden do it once (first pass) and then update the Jacobian or its inverse from the
+  last step (no perturbations).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Protocol, Sequence
+
+import numpy as np
+
+from missionseq.solvers.errors import SolverError
+from missionseq.solvers.finite_difference import (
+    DERIVATIVE_METHODS,
+    check_derivative_method,
+    finite_difference_jacobian,
+)
+from missionseq.solvers.linalg import SingularJacobian, inverse_operator
+from missionseq.solvers.results import IterationRecord, SolveResult, Status
+from missionseq.solvers.variables import ScaledVariables, VarySpec, scale_variables
+
+Residual = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass
+class CorrectorMemory:
+    """What an algorithm remembers between passes (scaled space). One per solve."""
+
+    jacobian: np.ndarray | None = None   # (m, n) d r / d s
+    inverse: np.ndarray | None = None    # (n, m)
+    s_prev: np.ndarray | None = None     # (n,)
+    r_prev: np.ndarray | None = None     # (m,)
+
+
+class CorrectorAlgorithm(Protocol):
+    """One update rule of the differential corrector.
+
+    ``inverse(memory, s, r, fresh_jacobian)`` returns ``H`` (n, m) for the step ``-H r`` at the
+    scaled point ``s`` with residual ``r``; ``fresh_jacobian()`` computes a new Jacobian (finite
+    differences or the analytic one) when the rule needs it. It may raise
+    :class:`~missionseq.solvers.linalg.SingularJacobian`.
+    """
+
+    def inverse(self, memory: CorrectorMemory, s: np.ndarray, r: np.ndarray,
+                fresh_jacobian: Callable[[], np.ndarray],
+                invert: Callable[[np.ndarray], np.ndarray]) -> np.ndarray: ...
+
+
+class NewtonRaphson:
+    """A fresh Jacobian every pass (GMAT ``dcTypeId == 1``)."""
+
+    def inverse(self, memory, s, r, fresh_jacobian, invert):
+        memory.jacobian = fresh_jacobian()
+        memory.inverse = invert(memory.jacobian)
+        return memory.inverse
+
+
+class Broyden:
+    """Broyden's ("good") rank-one update of the Jacobian after the first pass.
+
+    ``J+ = J + (y - J s) s^T / (s^T s)`` with ``s`` the last step and ``y`` the change of the
+    residual. A zero step (variables stuck at their bounds) leaves ``J`` unchanged (GMAT would
+    divide by zero).
+    """
+
+    def inverse(self, memory, s, r, fresh_jacobian, invert):
+        if memory.jacobian is None:
+            jac = fresh_jacobian()
+        else:
+            ds, dy = s - memory.s_prev, r - memory.r_prev
+            denom = float(ds @ ds)
+            jac = memory.jacobian
+            if denom > 0.0:
+                jac = jac + np.outer(dy - jac @ ds, ds) / denom
+        memory.jacobian, memory.s_prev, memory.r_prev = jac, s.copy(), r.copy()
+        memory.inverse = invert(jac)
+        return memory.inverse
+
+
+class ModifiedBroyden:
+    """Update of the *inverse* Jacobian after the first pass (GMAT ``dcTypeId == 3``).
+
+    ``H+ = H + (s - H y) (s^T H) / (s^T H y)``; no inversion after the first pass, which is why
+    GMAT recommends it near singular problems. A zero denominator leaves ``H`` unchanged.
+    """
+
+    def inverse(self, memory, s, r, fresh_jacobian, invert):
+        if memory.inverse is None:
+            memory.jacobian = fresh_jacobian()
+            memory.inverse = invert(memory.jacobian)
+        else:
+            h = memory.inverse
+            ds, dy = s - memory.s_prev, r - memory.r_prev
+            hy = h @ dy
+            denom = float(ds @ hy)
+            if denom != 0.0 and math.isfinite(denom):
+                memory.inverse = h + np.outer(ds - hy, ds @ h) / denom
+            memory.jacobian = None
+        memory.s_prev, memory.r_prev = s.copy(), r.copy()
+        return memory.inverse
+
+
+#: Differential-corrector algorithms by GMAT name.
+CORRECTOR_ALGORITHMS: Mapping[str, Callable[[], CorrectorAlgorithm]] = {
+    "NewtonRaphson": NewtonRaphson,
+    "Broyden": Broyden,
+    "ModifiedBroyden": ModifiedBroyden,
+}
+
+
+class _NonFinite(Exception):
+    """Internal signal: the residual function returned NaN or inf."""
+
+
+@dataclass
+class _Run:
+    """Mutable bookkeeping of one solve."""
+
+    residual: Residual
+    variables: ScaledVariables
+    goal_names: tuple[str, ...]
+    m: int | None = None
+    nfev: int = 0
+    njev: int = 0
+    warnings: list[str] = field(default_factory=list)
+
+    def warn(self, text: str) -> None:
+        if text not in self.warnings:
+            self.warnings.append(text)
+
+    def evaluate(self, s: np.ndarray) -> np.ndarray:
+        """Residual at the scaled point ``s``; checks its shape and finiteness."""
+        self.nfev += 1
+        r = np.atleast_1d(np.asarray(self.residual(self.variables.to_user(s)), dtype=float))
+        if r.ndim != 1 or (self.m is not None and r.shape[0] != self.m):
+            raise SolverError(f"the residual function returned shape {r.shape}; expected "
+                              f"({self.m},), one value per goal")
+        bad = [self.goal_names[i] for i in np.flatnonzero(~np.isfinite(r))]
+        if bad:
+            raise _NonFinite(f"goal(s) {', '.join(repr(b) for b in bad)} evaluated to a "
+                             f"non-finite value at {self._describe(s)}")
+        return r
+
+    def _describe(self, s: np.ndarray) -> str:
+        x = self.variables.to_user(s)
+        return ", ".join(f"{n} = {v:.17g}" for n, v in zip(self.variables.names, x))
+
+
+def _check_inputs(algorithm: str, derivative_method: str, max_iterations: int,
+                  tolerances: np.ndarray, goal_names: Sequence[str]) -> None:
+    if algorithm not in CORRECTOR_ALGORITHMS:
+        raise SolverError(f"unknown differential-corrector Algorithm '{algorithm}'; expected one "
+                          f"of {', '.join(CORRECTOR_ALGORITHMS)}", algorithm)
+    check_derivative_method(derivative_method)
+    if isinstance(max_iterations, bool) or int(max_iterations) != max_iterations or max_iterations < 1:
+        raise SolverError(f"MaximumIterations must be an integer >= 1 (got {max_iterations!r})")
+    if tolerances.ndim != 1 or tolerances.size == 0:
+        raise SolverError("a Target needs at least one goal (Achieve) with a tolerance")
+    for i, t in enumerate(tolerances):
+        if not (math.isfinite(t) and t > 0.0):
+            label = goal_names[i] if i < len(goal_names) else f"goal {i + 1}"
+            raise SolverError(f"goal '{label}': tolerance must be a finite number > 0 (got {t!r})", label)
+    if goal_names and len(goal_names) != tolerances.size:
+        raise SolverError(f"{len(goal_names)} goal names for {tolerances.size} tolerances")
+
+
+def solve(
+    residual: Residual,
+    variables: Sequence[VarySpec],
+    tolerances: np.ndarray,
+    *,
+    goal_names: Sequence[str] = (),
+    algorithm: str = "NewtonRaphson",
+    derivative_method: str = "ForwardDifference",
+    max_iterations: int = 25,
+    jacobian: Callable[[np.ndarray], np.ndarray] | None = None,
+    callback: Callable[[IterationRecord], None] | None = None,
+) -> SolveResult:
+    """Find variables at which every goal is met within its tolerance (GMAT's Target).
+
+    Parameters
+    ----------
+    residual : callable
+        ``residual(x) -> r``: variables (n,) in user units -> achieved - desired (m,), one entry
+        per goal (one pass of the Target body).
+    variables : sequence of VarySpec
+        The varied quantities with their perturbation, bounds, MaxStep and scale factors.
+    tolerances : array_like (m,)
+        Convergence tolerance of each goal (GMAT default 0.1), in the goal's units, > 0.
+    goal_names : sequence of str, optional
+        Labels of the goals for messages and reports (default ``goal 1``, ``goal 2``, ...).
+    algorithm : {"NewtonRaphson", "Broyden", "ModifiedBroyden"}
+    derivative_method : {"ForwardDifference", "BackwardDifference", "CentralDifference"}
+        Finite differences for the Jacobian (used on every pass by NewtonRaphson, on the first
+        pass by the Broyden methods).
+    max_iterations : int
+        Maximum number of nominal passes (GMAT's MaximumIterations, default 25).
+    jacobian : callable, optional
+        ``jacobian(x) -> J`` (m, n), d residual / dx in user units, used instead of finite
+        differences (e.g. from the state transition matrix). Called right after ``residual`` at
+        the same ``x``.
+    callback : callable, optional
+        Called with each :class:`IterationRecord` as it completes.
+
+    Returns
+    -------
+    SolveResult
+        ``success`` False (with status and history) when the goals were not met; ``x`` is the last
+        nominal point. The last call of ``residual`` is not necessarily at ``x`` (it is for
+        converged and max-iteration results); re-run the body at ``x`` to leave the state there.
+
+    Raises
+    ------
+    SolverError
+        Invalid variables (e.g. initial value outside its bounds), tolerances, names, or a residual
+        of the wrong length. Exceptions raised by ``residual`` propagate unchanged.
+    """
+    t_start = time.perf_counter()
+    tol = np.atleast_1d(np.asarray(tolerances, dtype=float))
+    _check_inputs(algorithm, derivative_method, max_iterations, tol, goal_names)
+    sv = scale_variables(variables)
+    goals = tuple(goal_names) if goal_names else tuple(f"goal {i + 1}" for i in range(tol.size))
+    run = _Run(residual, sv, goals, m=tol.size)
+    rule = CORRECTOR_ALGORITHMS[algorithm]()
+    memory = CorrectorMemory()
+    history: list[IterationRecord] = []
+    s = sv.s0.copy()
+    r = np.full(tol.size, np.nan)
+
+    def finish(status: Status, message: str) -> SolveResult:
+        jac = memory.jacobian
+        return SolveResult(
+            x=sv.to_user(s), fun=r.copy(), success=status is Status.CONVERGED, status=status,
+            message=message, nit=len(history), nfev=run.nfev, njev=run.njev,
+            history=tuple(history), wall_s=time.perf_counter() - t_start, algorithm=algorithm,
+            derivative_method=derivative_method, variable_names=sv.names, goal_names=goals,
+            tolerances=tol, jacobian=None if jac is None else sv.jacobian_to_user(jac),
+            warnings=tuple(run.warnings))
+
+    def record(k: int, step: np.ndarray | None = None, scale: float = 1.0) -> None:
+        jac = memory.jacobian if step is not None else None
+        rec = IterationRecord(
+            iteration=k, x=sv.to_user(s), residual=r.copy(), errors=np.abs(r), nfev=run.nfev,
+            step=step, step_scale=scale, jacobian=None if jac is None else sv.jacobian_to_user(jac))
+        history.append(rec)
+        if callback is not None:
+            callback(rec)
+
+    def fresh_jacobian() -> np.ndarray:
+        if jacobian is not None:
+            run.njev += 1
+            jac = np.atleast_2d(np.asarray(jacobian(sv.to_user(s)), dtype=float))
+            if jac.shape != (tol.size, sv.n):
+                raise SolverError(f"the jacobian function returned shape {jac.shape}; expected "
+                                  f"({tol.size}, {sv.n})")
+            return sv.jacobian_to_scaled(jac)
+        return finite_difference_jacobian(run.evaluate, s, r, sv, derivative_method, run.warn)
+
+    def invert(jac: np.ndarray) -> np.ndarray:
+        return inverse_operator(jac, sv.names, goals)
+
+    for k in range(int(max_iterations)):
+        try:
+            r = run.evaluate(s)
+        except _NonFinite as exc:
+            return finish(Status.NONFINITE_VALUE, f"{algorithm} stopped: {exc}")
+        if np.all(np.abs(r) <= tol):
+            record(k)
+            return finish(Status.CONVERGED, f"{algorithm} converged in {k} correction(s): every "
+                          f"goal is within its tolerance")
+        if k == max_iterations - 1:
+            record(k)
+            worst = goals[int(np.argmax(np.abs(r) / tol))]
+            return finish(Status.MAX_ITERATIONS, f"{algorithm} did not converge in "
+                          f"{max_iterations} passes (MaximumIterations); worst goal '{worst}' is off "
+                          f"by {np.max(np.abs(r) / tol):.3g} times its tolerance")
+        try:
+            h = rule.inverse(memory, s, r, fresh_jacobian, invert)
+        except SingularJacobian as exc:
+            record(k)
+            return finish(Status.SINGULAR_JACOBIAN, f"{algorithm} cannot correct: singular "
+                          f"Jacobian, {exc}")
+        except _NonFinite as exc:
+            record(k)
+            return finish(Status.NONFINITE_VALUE, f"{algorithm} stopped during perturbation: {exc}")
+        delta = -(h @ r)
+        too_big = np.abs(delta) > sv.max_step
+        scale = float(np.min(sv.max_step[too_big] / np.abs(delta[too_big]))) if np.any(too_big) else 1.0
+        s_new = np.clip(s + scale * delta, sv.lower, sv.upper)
+        record(k, step=sv.to_user(s_new) - sv.to_user(s), scale=scale)
+        s = s_new
+    raise AssertionError("unreachable: the loop returns on its last pass")  # pragma: no cover
+
+
+__all__ = ["solve", "CORRECTOR_ALGORITHMS", "CorrectorAlgorithm", "CorrectorMemory",
+           "NewtonRaphson", "Broyden", "ModifiedBroyden", "DERIVATIVE_METHODS"]

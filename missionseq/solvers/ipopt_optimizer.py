@@ -1,0 +1,342 @@
+"""``optimize``: GMAT's Optimize ... EndOptimize solved by IPOPT through ``cyipopt.Problem``.
+
+The script body is one callable, ``evaluate(x) -> (objective, constraint_values)``: one pass of the
+body gives the objective (Minimize) and every NonlinearConstraint's left-hand side. IPOPT asks for
+the objective, the constraints and their derivatives separately at the same point; every distinct
+point is evaluated once (cached). Derivatives come from finite differences on the same cache (one
+sweep gives the objective gradient and the constraint Jacobian) or from an analytic ``gradient``.
+
+IPOPT works on GMAT's scaled variables ``s = M (x + A)`` (see :mod:`.variables`) with scaled bounds.
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import time
+from collections import OrderedDict
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Callable, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from missionseq.solvers.errors import SolverError
+from missionseq.solvers.finite_difference import check_derivative_method, finite_difference_jacobian
+from missionseq.solvers.ipopt_status import ipopt_outcome
+from missionseq.solvers.results import IterationRecord, OptimizeResult
+from missionseq.solvers.variables import ScaledVariables, VarySpec, scale_variables
+
+Evaluate = Callable[[np.ndarray], "tuple[float, np.ndarray]"]
+Gradient = Callable[[np.ndarray], "tuple[np.ndarray, np.ndarray]"]
+
+#: IPOPT options set unless the caller overrides them.
+DEFAULT_IPOPT_OPTIONS: Mapping[str, object] = {
+    "hessian_approximation": "limited-memory",
+    "print_level": 0,
+    "sb": "yes",
+    "tol": 1e-8,
+}
+
+#: Constraint kinds: (lower, upper) bounds of g(x) for the right-hand side value v.
+CONSTRAINT_BOUNDS: Mapping[str, Callable[[float], tuple[float, float]]] = {
+    "=": lambda v: (v, v),
+    "<=": lambda v: (-math.inf, v),
+    ">=": lambda v: (v, math.inf),
+}
+
+#: Violation of each kind of constraint: g is the left-hand side, v the right-hand side.
+CONSTRAINT_VIOLATION: Mapping[str, Callable[[float, float], float]] = {
+    "=": lambda g, v: abs(g - v),
+    "<=": lambda g, v: max(0.0, g - v),
+    ">=": lambda g, v: max(0.0, v - g),
+}
+
+OPTIMIZER_DERIVATIVE_METHODS = ("ForwardDifference", "BackwardDifference", "CentralDifference")
+
+
+@contextmanager
+def _captured_stdout() -> Iterator[list[str]]:
+    """Capture what C code writes on file descriptor 1 (IPOPT's option errors) into a list."""
+    out: list[str] = []
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        fd = 1
+    saved = os.dup(fd)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), fd)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)
+            tmp.seek(0)
+            out.append(tmp.read().decode("utf-8", errors="replace"))
+
+
+def _option_values(value: object) -> list[object]:
+    """Candidate encodings of an option value (IPOPT is strict about int / float / str)."""
+    if isinstance(value, bool):
+        return ["yes" if value else "no"]
+    if isinstance(value, int):
+        return [value, float(value)]
+    if isinstance(value, float):
+        return [value, int(value)] if value.is_integer() else [value]
+    return [str(value)]
+
+
+def _add_option(nlp, key: str, value: object) -> None:
+    captured: list[str] = []
+    for candidate in _option_values(value):
+        with _captured_stdout() as captured:
+            try:
+                nlp.add_option(key, candidate)
+                return
+            except TypeError:
+                pass
+    text = " ".join(" ".join(captured).split())
+    raise SolverError(f"IPOPT rejected option {key} = {value!r}: {text or 'invalid option'}", key)
+
+
+@dataclass
+class _Evaluations:
+    """Cached calls of the user's ``evaluate`` at scaled points."""
+
+    evaluate: Evaluate
+    variables: ScaledVariables
+    m: int
+    max_size: int
+    nfev: int = 0
+    cache: "OrderedDict[bytes, tuple[float, np.ndarray]]" = field(default_factory=OrderedDict)
+
+    def lookup(self, s: np.ndarray) -> tuple[float, np.ndarray] | None:
+        return self.cache.get(np.ascontiguousarray(s, dtype=float).tobytes())
+
+    def at(self, s: np.ndarray) -> tuple[float, np.ndarray]:
+        s = np.ascontiguousarray(s, dtype=float)
+        key = s.tobytes()
+        hit = self.cache.get(key)
+        if hit is not None:
+            self.cache.move_to_end(key)
+            return hit
+        self.nfev += 1
+        f, g = self.evaluate(self.variables.to_user(s))
+        f_arr = np.asarray(f, dtype=float)
+        if f_arr.size != 1:
+            raise SolverError(f"evaluate returned an objective of shape {f_arr.shape}; expected a scalar")
+        g = np.atleast_1d(np.asarray(g, dtype=float)).reshape(-1) if self.m else np.zeros(0)
+        if g.shape != (self.m,):
+            raise SolverError(f"evaluate returned {g.size} constraint values; expected {self.m}")
+        value = (float(f_arr.reshape(())), g)
+        self.cache[key] = value
+        if len(self.cache) > self.max_size:
+            self.cache.popitem(last=False)
+        return value
+
+    def stacked(self, s: np.ndarray) -> np.ndarray:
+        f, g = self.at(s)
+        return np.concatenate(([f], g))
+
+
+class _IpoptProblem:
+    """The callbacks cyipopt calls; all in scaled variables."""
+
+    def __init__(self, evals: _Evaluations, derivative_method: str, gradient: Gradient | None,
+                 violation: Callable[[np.ndarray], np.ndarray],
+                 callback: Callable[[IterationRecord], object] | None) -> None:
+        self.evals = evals
+        self.sv = evals.variables
+        self.method = derivative_method
+        self.user_gradient = gradient
+        self.violation = violation
+        self.callback = callback
+        self.njev = 0
+        self.warnings: list[str] = []
+        self.history: list[IterationRecord] = []
+        self.nlp = None
+        self._derivs: "OrderedDict[bytes, tuple[np.ndarray, np.ndarray]]" = OrderedDict()
+
+    def warn(self, text: str) -> None:
+        if text not in self.warnings:
+            self.warnings.append(text)
+
+    def _derivatives(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        s = np.ascontiguousarray(s, dtype=float)
+        key = s.tobytes()
+        hit = self._derivs.get(key)
+        if hit is not None:
+            return hit
+        m, n = self.evals.m, self.sv.n
+        if self.user_gradient is not None:
+            self.njev += 1
+            gf, jg = self.user_gradient(self.sv.to_user(s))
+            gf = np.asarray(gf, dtype=float).reshape(-1)
+            jg = np.asarray(jg, dtype=float).reshape(m, n) if m else np.zeros((0, n))
+            if gf.shape != (n,):
+                raise SolverError(f"gradient returned an objective gradient of shape {gf.shape}; expected ({n},)")
+            value = (gf / self.sv.multiplicative, self.sv.jacobian_to_scaled(jg))
+        else:
+            f0 = self.evals.stacked(s)
+            jac = finite_difference_jacobian(self.evals.stacked, s, f0, self.sv, self.method, self.warn)
+            value = (jac[0].copy(), jac[1:].copy())
+        self._derivs[key] = value
+        if len(self._derivs) > 4:
+            self._derivs.popitem(last=False)
+        return value
+
+    # --- cyipopt callbacks -------------------------------------------------------------
+    def objective(self, s):
+        return self.evals.at(s)[0]
+
+    def constraints(self, s):
+        return self.evals.at(s)[1]
+
+    def gradient(self, s):
+        return self._derivatives(s)[0]
+
+    def jacobian(self, s):
+        return self._derivatives(s)[1].reshape(-1)
+
+    def intermediate(self, alg_mod, iter_count, obj_value, inf_pr, inf_du, mu, d_norm,
+                     regularization_size, alpha_du, alpha_pr, ls_trials):
+        iterate = self.nlp.get_current_iterate(scaled=False) if self.nlp is not None else None
+        if iterate is None:
+            return True
+        s = np.asarray(iterate["x"], dtype=float)
+        cached = self.evals.lookup(s)
+        if cached is not None:
+            f, g = cached
+        else:
+            f, g = float(obj_value), np.asarray(iterate["g"], dtype=float).reshape(-1)
+        rec = IterationRecord(
+            iteration=int(iter_count), x=self.sv.to_user(s), constraints=g.copy(),
+            errors=self.violation(g), objective=float(f), nfev=self.evals.nfev,
+            info={"alg_mod": float(alg_mod), "inf_pr": float(inf_pr), "inf_du": float(inf_du),
+                  "mu": float(mu), "d_norm": float(d_norm), "alpha_pr": float(alpha_pr),
+                  "alpha_du": float(alpha_du), "ls_trials": float(ls_trials)})
+        self.history.append(rec)
+        if self.callback is not None and self.callback(rec) is False:
+            return False
+        return True
+
+
+def _check_constraints(kinds: Sequence[str], values: np.ndarray, names: Sequence[str]) -> tuple[str, ...]:
+    kinds = tuple(kinds)
+    if values.ndim != 1 or values.size != len(kinds):
+        raise SolverError(f"{len(kinds)} constraint kinds for {values.size} constraint values")
+    if names and len(names) != len(kinds):
+        raise SolverError(f"{len(names)} constraint names for {len(kinds)} constraints")
+    labels = tuple(names) if names else tuple(f"constraint {i + 1}" for i in range(len(kinds)))
+    for kind, label, v in zip(kinds, labels, values):
+        if kind not in CONSTRAINT_BOUNDS:
+            raise SolverError(f"constraint '{label}': unknown operator {kind!r}; expected one of "
+                              f"{', '.join(CONSTRAINT_BOUNDS)}", label)
+        if not math.isfinite(v):
+            raise SolverError(f"constraint '{label}': right-hand side must be finite (got {v!r})", label)
+    return labels
+
+
+def optimize(
+    evaluate: Evaluate,
+    variables: Sequence[VarySpec],
+    constraint_kinds: Sequence[str],
+    constraint_values: np.ndarray,
+    *,
+    constraint_names: Sequence[str] = (),
+    derivative_method: str = "ForwardDifference",
+    options: Mapping[str, object] | None = None,
+    gradient: Gradient | None = None,
+    callback: Callable[[IterationRecord], object] | None = None,
+) -> OptimizeResult:
+    """Minimise an objective subject to nonlinear constraints with IPOPT (GMAT's Optimize).
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(x) -> (f, g)``: variables (n,) in user units -> objective (float) and the
+        left-hand side of every constraint (m,). One pass of the Optimize body.
+    variables : sequence of VarySpec
+        Variables with bounds and scale factors; ``perturbation`` is the finite-difference step.
+        ``max_step`` is not used by IPOPT (a warning says so when it is finite).
+    constraint_kinds : sequence of {"=", "<=", ">="}, length m
+    constraint_values : array_like (m,)
+        Right-hand sides: constraint i is ``g[i] <kind> constraint_values[i]``.
+    constraint_names : sequence of str, optional
+        Labels for messages and reports.
+    derivative_method : {"ForwardDifference", "CentralDifference", "BackwardDifference"}
+        Finite differences used when ``gradient`` is None.
+    options : mapping, optional
+        IPOPT options passed through (``tol``, ``max_iter``, ``acceptable_tol``, ``mu_strategy``,
+        ``print_level``, ...), over :data:`DEFAULT_IPOPT_OPTIONS`. Booleans become "yes"/"no".
+    gradient : callable, optional
+        ``gradient(x) -> (grad_f (n,), jac_g (m, n))`` in user units (e.g. from the STM).
+    callback : callable, optional
+        Called with an :class:`IterationRecord` at every IPOPT iteration; returning ``False``
+        stops IPOPT (status ``ipopt_user_requested_stop``).
+
+    Returns
+    -------
+    OptimizeResult
+        Never raises for non-convergence: IPOPT's failure states are statuses with messages.
+
+    Raises
+    ------
+    SolverError
+        Invalid variables, constraints, derivative method, or an option IPOPT rejects.
+        Exceptions raised by ``evaluate`` or ``gradient`` propagate unchanged.
+    """
+    import cyipopt  # deferred: importing Ipopt is not free and only optimize needs it
+
+    t_start = time.perf_counter()
+    check_derivative_method(derivative_method, OPTIMIZER_DERIVATIVE_METHODS)
+    sv = scale_variables(variables)
+    values = np.atleast_1d(np.asarray(constraint_values, dtype=float)).reshape(-1)
+    kinds = tuple(constraint_kinds)
+    labels = _check_constraints(kinds, values, constraint_names)
+    m = len(kinds)
+    bounds = [CONSTRAINT_BOUNDS[k](float(v)) for k, v in zip(kinds, values)]
+
+    def violation(g: np.ndarray) -> np.ndarray:
+        return np.array([CONSTRAINT_VIOLATION[k](float(gi), float(v))
+                         for k, gi, v in zip(kinds, g, values)])
+
+    evals = _Evaluations(evaluate, sv, m, max_size=max(16, 4 * sv.n + 4))
+    problem = _IpoptProblem(evals, derivative_method, gradient, violation, callback)
+    for name, step in zip(sv.names, sv.max_step):
+        if math.isfinite(step):
+            problem.warn(f"MaxStep of '{name}' is not used by IPOPT")
+    nlp = cyipopt.Problem(
+        n=sv.n, m=m, problem_obj=problem, lb=sv.lower, ub=sv.upper,
+        cl=np.array([b[0] for b in bounds]), cu=np.array([b[1] for b in bounds]))
+    problem.nlp = nlp
+    merged = {**DEFAULT_IPOPT_OPTIONS, **dict(options or {})}
+    for key, value in merged.items():
+        _add_option(nlp, str(key), value)
+    s_final, info = nlp.solve(sv.s0.copy())
+    s_final = np.asarray(s_final, dtype=float)
+    cached = evals.lookup(s_final)
+    if cached is not None:
+        f_final, g_final = cached
+    else:
+        f_final = float(info["obj_val"])
+        g_final = np.asarray(info["g"], dtype=float).reshape(-1)
+    outcome = ipopt_outcome(info["status"])
+    message = outcome.message
+    if not outcome.success and m:
+        worst = int(np.argmax(violation(g_final)))
+        if violation(g_final)[worst] > 0.0:
+            message += f"; largest violation: '{labels[worst]}' by {violation(g_final)[worst]:.6g}"
+    history = tuple(problem.history)
+    return OptimizeResult(
+        x=sv.to_user(s_final), fun=float(f_final), constraints=np.asarray(g_final, dtype=float),
+        constraint_errors=violation(g_final), success=outcome.success, status=outcome.status,
+        message=message, ipopt_status=int(info["status"]),
+        nit=history[-1].iteration if history else 0, nfev=evals.nfev, njev=problem.njev,
+        history=history, wall_s=time.perf_counter() - t_start, algorithm="IPOPT",
+        derivative_method="Analytic" if gradient is not None else derivative_method,
+        variable_names=sv.names, constraint_names=labels, constraint_kinds=kinds,
+        constraint_values=values, multipliers=np.asarray(info.get("mult_g", np.zeros(m)), dtype=float),
+        options=merged, warnings=tuple(problem.warnings))
