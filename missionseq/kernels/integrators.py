@@ -1,0 +1,283 @@
+"""Compiled embedded Runge-Kutta integration with GMAT's step control.
+
+One driver, :func:`integrate`, serves every tableau of :mod:`missionseq.kernels.tableaus`. It takes
+accepted steps until ``t_end``, ``max_steps`` steps, an impact or a failure, writing the state and
+its derivative at every step boundary (for dense output and event location in Python).
+
+GMAT semantics reproduced (``RungeKutta.cpp``, ``ODEModel::EstimateError``, GMAT R2020a):
+
+* the error estimate is ``h * sum_j e_j k_j``; its norm by ``err_ctrl``:
+  ``2`` RSSStep (default: |err_r| / |r_new - r_old| per position and per velocity 3-vector),
+  ``1`` LargestStep (L1 versions), ``-2`` RSSState (relative to the mean state vector), ``-1``
+  LargestState, ``0`` None (no error control: every step accepted, step size kept). A relative
+  measure is used only when the reference magnitude (squared for the L2 norms) exceeds 0.1, as in
+  GMAT; the maximum over the spacecraft is compared with ``tol`` (GMAT's Accuracy). Mass and STM
+  entries are not error controlled.
+* rejected: ``h <- 0.9 h (tol/err)^(1/(order-1))``, not below MinStep; accepted:
+  ``h_next = 0.9 h (tol/err)^(1/order)``, then limited to ``[MinStep, MaxStep]`` before the next
+  step. A step already at MinStep that fails the tolerance raises the accuracy failure when
+  ``stop_if_violated`` (StopIfAccuracyIsViolated), otherwise it is accepted. More than
+  ``max_attempts`` (MaxStepAttempts) consecutive rejections is a failure.
+* the last step to ``t_end`` is shortened to land exactly on it (it may be below MinStep); the
+  step size proposed afterwards is the one before the shortening.
+
+Status codes returned: ``ST_DONE`` reached ``t_end``; ``ST_CHUNK`` stopped after ``max_steps``;
+``ST_IMPACT`` the last accepted step ended inside a body; ``ST_ACCURACY``; ``ST_ATTEMPTS``;
+``ST_MASS`` a spacecraft's mass fell below its limit.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from missionseq.kernels.rhs import impact_check, rhs
+
+ST_DONE = 0
+ST_CHUNK = 1
+ST_IMPACT = 2
+ST_ACCURACY = 3
+ST_ATTEMPTS = 4
+ST_MASS = 5
+
+ERR_NONE = 0
+ERR_RSS_STEP = 2
+ERR_LARGEST_STEP = 1
+ERR_RSS_STATE = -2
+ERR_LARGEST_STATE = -1
+
+_SIGMA = 0.9
+_REL_THRESHOLD = 0.1
+
+
+@njit(cache=True)
+def _error_norm(err, y0, y1, nsc, nd, err_ctrl):
+    """GMAT's ``ODEModel::EstimateError`` over the Cartesian 3-vectors of every spacecraft."""
+    worst = 0.0
+    for s in range(nsc):
+        for blk in range(2):
+            i = s * nd + 3 * blk
+            if err_ctrl == ERR_RSS_STEP or err_ctrl == ERR_RSS_STATE:
+                mag = 0.0
+                e2 = 0.0
+                for q in range(3):
+                    if err_ctrl == ERR_RSS_STEP:
+                        v = y1[i + q] - y0[i + q]
+                    else:
+                        v = 0.5 * (y1[i + q] + y0[i + q])
+                    mag += v * v
+                    e2 += err[i + q] * err[i + q]
+                if mag > _REL_THRESHOLD:
+                    e = math.sqrt(e2 / mag)
+                else:
+                    e = math.sqrt(e2)
+            else:
+                mag = 0.0
+                e = 0.0
+                for q in range(3):
+                    if err_ctrl == ERR_LARGEST_STEP:
+                        mag += abs(y1[i + q] - y0[i + q])
+                    else:
+                        mag += abs(0.5 * (y1[i + q] + y0[i + q]))
+                    e += abs(err[i + q])
+                if mag > _REL_THRESHOLD:
+                    e = e / mag
+            if e > worst:
+                worst = e
+    return worst
+
+
+@njit(cache=True)
+def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, model, k, ytmp, y1, err):
+    """One raw Runge-Kutta step of size ``h`` from ``(t, y)`` with ``f0 = f(t, y)`` given.
+
+    Fills ``y1`` with the propagated solution and ``err`` with the error estimate.
+    ``k`` is (stages, n) work space.
+    """
+    s = b.shape[0]
+    n = y.shape[0]
+    for q in range(n):
+        k[0, q] = f0[q]
+    for i in range(1, s):
+        for q in range(n):
+            acc = 0.0
+            for j in range(i):
+                aij = a[i, j]
+                if aij != 0.0:
+                    acc += aij * k[j, q]
+            ytmp[q] = y[q] + h * acc
+        rhs(t + c[i] * h, ytmp, k[i], nsc, nd, model)
+    for q in range(n):
+        acc = 0.0
+        ea = 0.0
+        for j in range(s):
+            acc += b[j] * k[j, q]
+            ea += e[j] * k[j, q]
+        y1[q] = y[q] + h * acc
+        err[q] = h * ea
+
+
+@njit(cache=True)
+def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
+              tol, hmin, hmax, max_attempts, stop_if_violated, err_ctrl,
+              max_steps, m_min, check_impact, record, out_t, out_y, out_f):
+    """Integrate ``y`` (modified in place) from ``t`` towards ``t_end``.
+
+    Parameters
+    ----------
+    a, b, e, c, order
+        Tableau (see :mod:`missionseq.kernels.tableaus`).
+    t : float
+        Start epoch, TDB s.
+    y : float64[n]
+        Stacked state (``nsc * nd``); overwritten with the final state.
+    h : float
+        Trial step magnitude, s (sign is taken from ``t_end - t``).
+    t_end : float
+        Epoch to stop at, TDB s.
+    nsc, nd : int
+        Number of spacecraft and numbers per spacecraft.
+    model : tuple
+        Force model (see :mod:`missionseq.kernels.rhs`).
+    tol, hmin, hmax : float
+        Accuracy, MinStep, MaxStep (s).
+    max_attempts : int
+        MaxStepAttempts.
+    stop_if_violated : bool
+        StopIfAccuracyIsViolated.
+    err_ctrl : int
+        Error-control code (``ERR_*``).
+    max_steps : int
+        Stop after this many accepted steps (``ST_CHUNK``).
+    m_min : float64[nsc]
+        Mass limit per spacecraft (kg); ``-inf`` disables the check.
+    check_impact : bool
+        Check for surface impact after every accepted step.
+    record : bool
+        Write step boundaries to ``out_*`` (rows ``0..nsteps``); else they are untouched.
+    out_t : float64[max_steps + 1]
+    out_y, out_f : float64[max_steps + 1, n]
+        State and derivative at the boundaries of the accepted steps.
+
+    Returns
+    -------
+    status : int
+        ``ST_*``.
+    nsteps : int
+        Accepted steps taken.
+    t : float
+        Epoch reached.
+    h_next : float
+        Step magnitude to use next, s.
+    info : int
+        Spacecraft index for ``ST_IMPACT`` / ``ST_MASS`` (body index in ``info2``).
+    info2 : int
+        Body index for ``ST_IMPACT`` (-1 central body, k point mass).
+    """
+    n = y.shape[0]
+    s = b.shape[0]
+    k = np.empty((s, n))
+    ytmp = np.empty(n)
+    y1 = np.empty(n)
+    err = np.empty(n)
+    f0 = np.empty(n)
+    direction = 1.0 if t_end >= t else -1.0
+    h = abs(h)
+    rhs(t, y, f0, nsc, nd, model)
+    if record:
+        out_t[0] = t
+        for q in range(n):
+            out_y[0, q] = y[q]
+            out_f[0, q] = f0[q]
+    nsteps = 0
+    inc_pow = 1.0 / order
+    dec_pow = 1.0 / (order - 1)
+    while True:
+        remaining = (t_end - t) * direction
+        if remaining <= 0.0:
+            return ST_DONE, nsteps, t, h, -1, -2
+        if nsteps >= max_steps:
+            return ST_CHUNK, nsteps, t, h, -1, -2
+        if h < hmin:
+            h = hmin
+        if h > hmax:
+            h = hmax
+        attempts = 0
+        while True:
+            final = False
+            h_try = h
+            if h >= remaining or remaining - h < 1e-9 * max(1.0, abs(t)):
+                h_try = remaining
+                final = True
+            rk_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, model, k, ytmp, y1, err)
+            if err_ctrl == ERR_NONE:
+                h_next = h
+                break
+            en = _error_norm(err, y, y1, nsc, nd, err_ctrl)
+            if en > tol:
+                if h_try <= hmin and not final:
+                    if stop_if_violated:
+                        return ST_ACCURACY, nsteps, t, h, -1, -2
+                    h_next = h
+                    break
+                if final and h_try < h:
+                    h = h_try
+                h = _SIGMA * h * (tol / en) ** dec_pow
+                if h < hmin:
+                    h = hmin
+                attempts += 1
+                if attempts >= max_attempts:
+                    return ST_ATTEMPTS, nsteps, t, h, -1, -2
+                continue
+            if en > 0.0:
+                h_next = _SIGMA * h_try * (tol / en) ** inc_pow
+            else:
+                h_next = hmax
+            if final and h_next < h:
+                h_next = h
+            break
+        if final:
+            t = t_end
+        else:
+            t = t + direction * h_try
+        for q in range(n):
+            y[q] = y1[q]
+        h = h_next
+        nsteps += 1
+        rhs(t, y, f0, nsc, nd, model)
+        if record:
+            out_t[nsteps] = t
+            for q in range(n):
+                out_y[nsteps, q] = y[q]
+                out_f[nsteps, q] = f0[q]
+        for sc in range(nsc):
+            if y[sc * nd + 6] < m_min[sc]:
+                return ST_MASS, nsteps, t, h, sc, -2
+        if check_impact:
+            sc, body = impact_check(t, y, nsc, nd, model)
+            if sc >= 0:
+                return ST_IMPACT, nsteps, t, h, sc, body
+
+
+@njit(cache=True)
+def integrate_batch(a, b, e, c, order, t0, ys, h0, t_end, nd, model,
+                    tol, hmin, hmax, max_attempts, stop_if_violated, err_ctrl, max_steps):
+    """Propagate many single-spacecraft states ``ys`` (m, nd) from ``t0`` to ``t_end`` in place.
+
+    Each row has its own step control (as separate runs would). Returns the status per row
+    (``ST_*``); thrust rows of ``model`` must refer to spacecraft 0.
+    """
+    m = ys.shape[0]
+    status = np.empty(m, dtype=np.int64)
+    dummy_t = np.empty(1)
+    dummy = np.empty((1, nd))
+    m_min = np.full(1, -np.inf)
+    for i in range(m):
+        y = ys[i].copy()
+        st, _, _, _, _, _ = integrate(a, b, e, c, order, t0, y, h0, t_end, 1, nd, model,
+                                      tol, hmin, hmax, max_attempts, stop_if_violated, err_ctrl,
+                                      max_steps, m_min, False, False, dummy_t, dummy, dummy)
+        ys[i, :] = y
+        status[i] = st
+    return status

@@ -1,0 +1,50 @@
+"""Propagator configuration (what GMAT's Propagator resource holds)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from missionseq.dynamics.forces import ForceModelSpec
+from missionseq.kernels import integrators as _k
+from missionseq.kernels.tableaus import TABLEAUS
+
+__all__ = ["IntegratorSpec", "PropagatorSpec", "ERROR_CONTROL"]
+
+#: GMAT ErrorControl name -> kernel code
+ERROR_CONTROL = {"RSSStep": _k.ERR_RSS_STEP, "RSSState": _k.ERR_RSS_STATE,
+                 "LargestStep": _k.ERR_LARGEST_STEP, "LargestState": _k.ERR_LARGEST_STATE,
+                 "None": _k.ERR_NONE}
+
+
+@dataclass(frozen=True)
+class IntegratorSpec:
+    """GMAT Propagator integrator settings, with GMAT's defaults (``Resource_Propagator.xml``).
+
+    ``min_step == max_step`` gives a fixed step of that size (accuracy still checked, as GMAT
+    does; set the force model's ``error_control='None'`` to switch the check off).
+    """
+
+    type: str = "RungeKutta89"
+    accuracy: float = 1e-11
+    initial_step: float = 60.0
+    min_step: float = 0.001
+    max_step: float = 2700.0
+    max_step_attempts: int = 50
+    stop_if_accuracy_violated: bool = True
+
+    def __post_init__(self) -> None:
+        if self.type not in TABLEAUS:
+            raise ValueError(f"unknown integrator {self.type!r}; known: {sorted(TABLEAUS)}")
+        if not 0.0 < self.accuracy < 1.0:
+            raise ValueError("Accuracy must be in (0, 1)")
+        if not 0.0 < self.min_step <= self.max_step:
+            raise ValueError("need 0 < MinStep <= MaxStep")
+        if self.max_step_attempts < 1:
+            raise ValueError("MaxStepAttempts must be >= 1")
+
+
+@dataclass(frozen=True)
+class PropagatorSpec:
+    """An integrator and a force model."""
+
+    integrator: IntegratorSpec = field(default_factory=IntegratorSpec)
+    force_model: ForceModelSpec = field(default_factory=ForceModelSpec)
