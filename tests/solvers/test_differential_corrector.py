@@ -293,3 +293,17 @@ def test_exceptions_from_the_body_propagate():
 
     with pytest.raises(Boom):
         solve(r, [VarySpec("x", 0.0)], np.array([0.1]))
+
+
+def test_central_difference_at_a_bound_is_applied_with_a_warning():
+    seen = []
+
+    def r(x):
+        seen.append(x[0])
+        return np.array([x[0] - 0.5])
+
+    res = solve(r, [VarySpec("x", 1.0, upper=1.0, perturbation=1e-3)], np.array([1e-9]),
+                derivative_method="CentralDifference")
+    assert res.success
+    assert max(seen) == pytest.approx(1.001)  # GMAT applies central perturbations anyway
+    assert any("'x'" in w and "outside" in w for w in res.warnings)

@@ -219,6 +219,8 @@ def test_bad_input_raises():
         optimize(disk_problem, vs, ["<=", "="], [4.0])
     with pytest.raises(SolverError, match="'x1'.*outside"):
         optimize(disk_problem, [VarySpec("x1", 5.0, upper=1.0), vs[1]], ["<="], [4.0])
+    with pytest.raises(SolverError, match="DerivativeMethod"):
+        optimize(disk_problem, vs, ["<="], [4.0], derivative_method="Complex")
     with pytest.raises(SolverError, match="expected 2"):
         optimize(disk_problem, vs, ["<=", "<="], [4.0, 1.0])
 
