@@ -127,7 +127,7 @@ class _Evaluations:
         f_arr = np.asarray(f, dtype=float)
         if f_arr.size != 1:
             raise SolverError(f"evaluate returned an objective of shape {f_arr.shape}; expected a scalar")
-        g = np.atleast_1d(np.asarray(g, dtype=float)).reshape(-1) if self.m else np.zeros(0)
+        g = np.zeros(0) if g is None else np.atleast_1d(np.asarray(g, dtype=float)).reshape(-1)
         if g.shape != (self.m,):
             raise SolverError(f"evaluate returned {g.size} constraint values; expected {self.m}")
         value = (float(f_arr.reshape(())), g)
