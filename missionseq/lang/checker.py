@@ -100,6 +100,8 @@ class CheckedScript:
     calls: dict[object, str]
     warnings: list
     hardware_owner: dict[str, str] = field(default_factory=dict)
+    #: parameters named in subscriber fields: (object, field) -> [(text, ParamRef)]
+    subscriber_params: dict[tuple[str, str], list] = field(default_factory=dict)
 
     def of_type(self, *types: str) -> list[str]:
         return [n for n, o in self.objects.items() if o.type_name in types and not o.builtin]
@@ -128,10 +130,32 @@ class _Checker:
             if isinstance(stmt, A.FieldAssign):
                 self._field_assign(stmt)
         self._collect_hardware()
+        sub_params = self._subscriber_params()
         self._block(self.script.mission, stack=())
         self.bag.raise_if_errors()
         return CheckedScript(self.script, self.objects, self.assignments, self.refs, self.calls,
-                             list(self.bag.warnings), self.hardware_owner)
+                             list(self.bag.warnings), self.hardware_owner, sub_params)
+
+    def _subscriber_params(self) -> dict[tuple[str, str], list]:
+        """Resolve the parameters listed in ReportFile.Add and XYPlot.XVariable/YVariables."""
+        out: dict[tuple[str, str], list] = {}
+        for name, assigns in self.assignments.items():
+            t = self.objects[name].type_name
+            wanted = {"ReportFile": ("Add",), "XYPlot": ("XVariable", "YVariables")}.get(t, ())
+            for path, value, _span in assigns:
+                if len(path) != 1 or path[0] not in wanted:
+                    continue
+                items = value.items if isinstance(value, A.ListLit) else (value,)
+                refs = []
+                for it in items:
+                    if isinstance(it, A.Name):
+                        ref = self._param(it)
+                        if ref is not None:
+                            refs.append((it.dotted, ref))
+                    else:
+                        self.bag.error("E104", f"{name}.{path[0]} lists parameters such as Sat.X", it.span)
+                out[(name, path[0])] = refs
+        return out
 
     def _create(self, stmt: A.Create) -> None:
         tname = stmt.type_name

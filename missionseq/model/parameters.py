@@ -37,7 +37,9 @@ SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
     **_p("TA MA EA HA", "body", "deg"),
     **_p("Energy C3Energy", "body", "km^2/s^2"),
     **_p("OrbitPeriod", "body", "s"),
-    **_p("MeanMotion", "body", "rad/s"),
+    **_p("MM", "body", "rad/s"),
+    **_p("VelPeriapsis VelApoapsis", "body", "km/s"),
+    **_p("SemilatusRectum", "body", "km"),
     # Apsis stopping conditions: zero crossings of r.v about the body
     **_p("Periapsis Apoapsis", "body", "", doc="stopping conditions only"),
     **_p("ElapsedSecs", "none", "s"),

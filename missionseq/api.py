@@ -1,0 +1,47 @@
+"""The Python API: ``missionseq.load(path).run(out=...)``.
+
+>>> import missionseq
+>>> mission = missionseq.load("missions/examples/hohmann.mission")   # doctest: +SKIP
+>>> results = mission.run(out="output/hohmann")                       # doctest: +SKIP
+>>> results["spacecraft"]["Sat"]["state"]                              # doctest: +SKIP
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from missionseq.lang.checker import CheckedScript, check
+from missionseq.lang.diagnostics import Diagnostic, SourceCache
+from missionseq.lang.parser import parse_file
+
+
+@dataclass
+class Mission:
+    """A parsed and checked script, ready to run."""
+
+    path: Path
+    checked: CheckedScript
+
+    @property
+    def warnings(self) -> list[Diagnostic]:
+        return list(self.checked.warnings)
+
+    def run(self, out: str | Path | None = None, *, quiet: bool = True, progress: bool = False) -> dict:
+        """Run the mission; outputs go under ``out`` (default ``output/<script stem>/``).
+
+        Returns the dictionary written to ``run.json``. Raises :class:`~missionseq.lang.diagnostics.RunError`
+        on a run-time failure (with ``.results`` holding what was produced).
+        """
+        from missionseq.interp.run import run_checked
+
+        out_dir = Path(out) if out is not None else Path("output") / self.path.stem
+        cache = SourceCache()
+        warnings = [w.render(cache) for w in self.checked.warnings]
+        return run_checked(self.checked, out_dir, quiet=quiet, progress=progress, extra_warnings=warnings)
+
+
+def load(path: str | Path) -> Mission:
+    """Parse and check ``path``; raise :class:`~missionseq.lang.diagnostics.ScriptError` listing every
+    problem found."""
+    path = Path(path)
+    return Mission(path, check(parse_file(path)))

@@ -1,0 +1,121 @@
+"""``missionseq check | run``: the command line.
+
+Exit codes: 0 success, 1 script error (nothing ran), 2 run-time failure (outputs so far kept),
+3 internal error (a bug: please report it with the script).
+
+``check`` imports no numerics, so it answers quickly.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from missionseq import __version__
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="missionseq", description="GMAT-style mission scripts: check and run.")
+    p.add_argument("--version", action="version", version=f"missionseq {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("check", help="parse and check scripts without running them")
+    c.add_argument("files", nargs="+", type=Path)
+    c.add_argument("-q", "--quiet", action="store_true", help="print errors only, no warnings")
+    r = sub.add_parser("run", help="run a script")
+    r.add_argument("file", type=Path)
+    r.add_argument("--out", type=Path, default=None, help="output folder (default output/<script stem>/)")
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
+    r.add_argument("--workers", type=int, default=1, help="local worker processes for covariance analyses")
+    r.add_argument("--dask", default=None, metavar="ADDRESS",
+                   help="run covariance samples on a Dask scheduler at ADDRESS ('local' starts a LocalCluster)")
+    r.add_argument("--resume", action="store_true", help="continue an interrupted analysis from its results store")
+    return p
+
+
+def _check(files: list[Path], quiet: bool) -> int:
+    from missionseq.lang.checker import check
+    from missionseq.lang.diagnostics import ScriptError, SourceCache
+    from missionseq.lang.parser import parse_file
+
+    status = 0
+    cache = SourceCache()
+    for f in files:
+        try:
+            checked = check(parse_file(f))
+        except ScriptError as exc:
+            print(exc.render(cache), file=sys.stderr)
+            status = 1
+            continue
+        if not quiet:
+            for w in checked.warnings:
+                print(w.render(cache), file=sys.stderr)
+        print(f"{f}: ok")
+    return status
+
+
+def _run(args) -> int:
+    from missionseq.api import load
+    from missionseq.lang.diagnostics import RunError, ScriptError, SourceCache
+
+    cache = SourceCache()
+    try:
+        mission = load(args.file)
+    except ScriptError as exc:
+        print(exc.render(cache), file=sys.stderr)
+        return 1
+    if not args.quiet:
+        for w in mission.warnings:
+            print(w.render(cache), file=sys.stderr)
+    out = args.out if args.out is not None else Path("output") / args.file.stem
+    try:
+        from missionseq.interp.run import run_checked
+
+        results = run_checked(mission.checked, out, quiet=args.quiet, progress=not args.quiet,
+                              extra_warnings=[w.render(cache) for w in mission.warnings])
+    except ScriptError as exc:  # values that are only checkable with numerics (epochs, states)
+        print(exc.render(cache), file=sys.stderr)
+        return 1
+    except RunError as exc:
+        print(exc.render(cache), file=sys.stderr)
+        print(f"outputs so far are in {out}/", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        _summary(results, out)
+    return 0
+
+
+def _summary(results: dict, out: Path) -> None:
+    print(f"{results['script']}: {results['status']} in {results['wall_s']:.2f} s")
+    for s in results["solvers"]:
+        state = "converged" if s.get("converged") else s.get("status")
+        print(f"  {s['kind']} {s['label']}: {state}, {s['iterations']} iterations, "
+              f"{s['function_evaluations']} evaluations")
+    for name, sc in results["spacecraft"].items():
+        r = sc["state"]
+        print(f"  {name}: {sc['epoch_utc']} UTC  r = [{r[0]:.6f}, {r[1]:.6f}, {r[2]:.6f}] km  "
+              f"mass {sc['total_mass']:.6g} kg")
+    print(f"  outputs in {out}/")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    from missionseq.lang.diagnostics import MissionseqError
+
+    try:
+        if args.command == "check":
+            return _check(args.files, args.quiet)
+        return _run(args)
+    except MissionseqError as exc:  # an error without a better place to be reported
+        print(f"error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - a traceback must never reach the user
+        print(f"internal error: {type(exc).__name__}: {exc}\n"
+              "This is a bug in missionseq; please report it with the script that caused it.", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())

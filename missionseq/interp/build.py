@@ -1,0 +1,214 @@
+"""Build the run's resources from a checked script: field values with GMAT's defaults, and the
+initial :class:`~missionseq.interp.world.World`.
+
+Resource-section values are literals (the checker made sure); this turns them into Python values
+and applies the schema's defaults. Spacecraft states given in Keplerian elements are converted
+with the origin's μ; epochs in any GMAT format are converted to TDB seconds.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from missionseq.interp.world import SpacecraftState, Tank, World
+from missionseq.lang import ast as A
+from missionseq.lang.checker import CheckedScript
+from missionseq.lang.diagnostics import RunError, ScriptError, Diagnostic
+from missionseq.lang.span import Span
+from missionseq.model import schema as S
+
+KEPLERIAN = ("SMA", "ECC", "INC", "RAAN", "AOP", "TA", "MA", "EA", "HA")
+CARTESIAN = ("X", "Y", "Z", "VX", "VY", "VZ")
+
+
+def literal(e: A.Expr):
+    """Python value of a literal expression (number, bool, string, name, list, matrix)."""
+    match e:
+        case A.Number():
+            return e.value
+        case A.Bool():
+            return e.value
+        case A.String():
+            return e.value
+        case A.Name():
+            return e.dotted
+        case A.Unary() if isinstance(e.operand, A.Number):
+            return -e.operand.value if e.op == "-" else e.operand.value
+        case A.Unary() if isinstance(e.operand, A.Name):
+            return e.op + e.operand.dotted
+        case A.ListLit():
+            return [literal(x) for x in e.items]
+        case A.Matrix():
+            return [[literal(x) for x in row] for row in e.rows]
+    raise TypeError(f"not a literal: {type(e).__name__}")
+
+
+@dataclass
+class Resources:
+    """Static (script-given) values of every object: ``values[name][field]`` with defaults filled,
+    and ``spans[name][field]`` where a value was assigned (for run-time messages)."""
+
+    checked: CheckedScript
+    values: dict[str, dict[str, object]]
+    spans: dict[str, dict[str, Span]]
+
+    def type_of(self, name: str) -> str:
+        return self.checked.objects[name].type_name
+
+    def get(self, name: str, fieldname: str, default=None):
+        return self.values.get(name, {}).get(fieldname, default)
+
+    def names_of(self, *types: str) -> list[str]:
+        return self.checked.of_type(*types)
+
+    def span(self, name: str, fieldname: str | None = None) -> Span:
+        if fieldname and fieldname in self.spans.get(name, {}):
+            return self.spans[name][fieldname]
+        return self.checked.objects[name].span
+
+
+def collect(checked: CheckedScript) -> Resources:
+    """Field values of every created object (defaults from the schema, then assignments)."""
+    values: dict[str, dict[str, object]] = {}
+    spans: dict[str, dict[str, Span]] = {}
+    for name, info in checked.objects.items():
+        if info.builtin or info.type_name not in S.TYPES:
+            values[name] = {}
+        else:
+            spec = S.TYPES[info.type_name]
+            values[name] = {k: f.default for k, f in spec.fields.items() if f.kind not in ("gui",)}
+        spans[name] = {}
+    for name, assigns in checked.assignments.items():
+        for path, value, span in assigns:
+            key = ".".join(path)
+            values.setdefault(name, {})[key] = literal(value)
+            spans.setdefault(name, {})[key] = span
+    return Resources(checked, values, spans)
+
+
+def body_constants(res: Resources) -> dict[str, dict[str, float]]:
+    """μ and radius per body: GMAT's defaults, overridden by ``Earth.Mu = ...`` in the script."""
+    from missionseq.dynamics.constants import GMAT_BODIES
+
+    out: dict[str, dict[str, float]] = {}
+    for body in S.CELESTIAL_BODIES:
+        base = GMAT_BODIES[body]
+        vals = res.values.get(body, {})
+        out[body] = {
+            "mu": float(vals.get("Mu", base.mu)),
+            "radius": float(vals.get("EquatorialRadius", base.radius)),
+            "flattening": float(vals.get("Flattening", GMAT_FLATTENING.get(body, 0.0))),
+        }
+    return out
+
+
+#: GMAT's default flattening (GmatDefaults.hpp); bodies not listed are spheres.
+GMAT_FLATTENING = {"Earth": 0.0033527, "Mars": 0.00648}
+
+
+def initial_world(res: Resources, frames) -> World:
+    """The world at the start of the mission sequence.
+
+    ``frames`` is the run's :class:`~missionseq.interp.frames_adapter.FrameService`, used to turn a
+    spacecraft's state from its own coordinate system into the internal frame.
+    """
+    from missionseq.time import to_tdb
+
+    checked = res.checked
+    sc: dict[str, SpacecraftState] = {}
+    problems: list[Diagnostic] = []
+    for name in checked.of_type("Spacecraft"):
+        v = res.values[name]
+        fmt = str(v["DateFormat"])
+        epoch_value = v["Epoch"]
+        try:
+            epoch = to_tdb(epoch_value if isinstance(epoch_value, str) and fmt.endswith("Gregorian")
+                           else float(epoch_value), fmt)
+        except (ValueError, TypeError) as exc:
+            problems.append(Diagnostic("E104", f"{name}.Epoch: {exc}", res.span(name, "Epoch")))
+            continue
+        except RunError as exc:
+            problems.append(Diagnostic("E105", f"{name}.Epoch: {exc.message}", res.span(name, "Epoch")))
+            continue
+        try:
+            rv = _initial_state(res, name, epoch, frames)
+        except (ValueError, ArithmeticError) as exc:
+            span = next((res.span(name, k) for k in KEPLERIAN if k in res.spans[name]), res.span(name))
+            problems.append(Diagnostic("E105", f"{name}: the orbit state is invalid: {exc}", span))
+            continue
+        tanks = {}
+        for t in _hardware(res, name, ("ChemicalTank", "ElectricTank")):
+            tv = res.values[t]
+            tanks[t] = Tank(t, float(tv["FuelMass"]), bool(tv["AllowNegativeFuelMass"]))
+        cov = v.get("OrbitErrorCovariance")
+        sc[name] = SpacecraftState(
+            name=name, epoch=epoch, rv=rv, dry_mass=float(v["DryMass"]), tanks=tanks,
+            thrusters=_hardware(res, name, ("ChemicalThruster", "ElectricThruster")),
+            cr=float(v["Cr"]), cd=float(v["Cd"]), srp_area=float(v["SRPArea"]), drag_area=float(v["DragArea"]),
+            covariance=None if cov is None else np.array(cov, dtype=float),
+        )
+    if problems:
+        raise ScriptError(problems)
+    variables = {n: float(res.values[n].get("", res.values[n].get("Value", 0.0))) for n in checked.of_type("Variable")}
+    arrays = {}
+    for n in checked.of_type("Array"):
+        dims = checked.objects[n].dims
+        shape = (dims[0], dims[1]) if len(dims) == 2 else (dims[0], 1)
+        a = np.zeros(shape)
+        given = res.values[n].get("")
+        if given is not None:
+            a[...] = np.array(given, dtype=float).reshape(shape)
+        arrays[n] = a
+    strings = {n: str(res.values[n].get("", res.values[n].get("Value", ""))) for n in checked.of_type("String")}
+    fields: dict[tuple[str, str], object] = {}
+    for n in checked.of_type("ImpulsiveBurn", "ChemicalThruster", "ElectricThruster", "ChemicalTank", "ElectricTank",
+                             "Propagator", "DifferentialCorrector", "IpoptOptimizer", "FiniteBurn"):
+        for k, val in res.values[n].items():
+            if isinstance(val, (int, float, bool)):
+                fields[(n, k)] = val
+    subs = {n: True for n in checked.of_type("ReportFile", "EphemerisFile", "XYPlot", "OrbitView")}
+    return World(sc, variables, arrays, strings, fields, subs)
+
+
+def _hardware(res: Resources, sc: str, types: tuple[str, ...]) -> list[str]:
+    v = res.values[sc]
+    names: list[str] = []
+    for key in ("Tanks", "Thrusters", "AddHardware"):
+        for n in v.get(key) or ():
+            if n in res.checked.objects and res.type_of(n) in types and n not in names:
+                names.append(n)
+    return names
+
+
+def _initial_state(res: Resources, name: str, epoch: float, frames) -> np.ndarray:
+    from missionseq.frames.elements import keplerian_to_cartesian
+
+    v = res.values[name]
+    assigned = res.spans[name]
+    cs = str(v["CoordinateSystem"])
+    kep_given = [k for k in KEPLERIAN if k in assigned]
+    cart_given = [k for k in CARTESIAN if k in assigned]
+    if kep_given and cart_given:
+        raise ValueError(f"both Cartesian ({', '.join(cart_given)}) and Keplerian ({', '.join(kep_given)}) "
+                         "elements are set; use one representation")
+    if kep_given:
+        mu = frames.origin_mu(cs)
+        # defaults: GMAT's default orbit's Keplerian elements in that frame
+        base = np.array([v[k] for k in CARTESIAN], dtype=float)
+        from missionseq.frames.elements import cartesian_to_keplerian
+
+        k0 = cartesian_to_keplerian(base, mu)
+        el = {k: float(getattr(k0, k)) for k in ("SMA", "ECC", "INC", "RAAN", "AOP", "TA")}
+        anomaly = "TA"
+        for k in kep_given:
+            if k in ("MA", "EA", "HA"):
+                anomaly = k
+                el["TA"] = float(v[k])
+            else:
+                el[k] = float(v[k])
+        state = keplerian_to_cartesian(el["SMA"], el["ECC"], el["INC"], el["RAAN"], el["AOP"], el["TA"], mu,
+                                       anomaly_type=anomaly)
+    else:
+        state = np.array([float(v[k]) for k in CARTESIAN])
+    return frames.to_internal(np.asarray(state, dtype=float), epoch, cs)

@@ -1,0 +1,204 @@
+"""Executes the mission sequence: one handler per command class (a table checked complete by a
+test), an explicit :class:`RunContext`, and no mutation of the AST.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from missionseq.interp import params
+from missionseq.interp.build import Resources
+from missionseq.interp.expr import Compiler
+from missionseq.interp.frames_adapter import FrameService
+from missionseq.interp.world import World
+from missionseq.lang import ast as A
+from missionseq.lang.diagnostics import MissionseqError, RunError
+from missionseq.lang.span import Span
+
+
+class StopMission(Exception):
+    """Raised by ``Stop`` (and ``ExitMode = Stop``) to end the mission sequence successfully."""
+
+
+@dataclass
+class SolverPass:
+    """What one pass of a solver body reads and reports (set by the solver glue)."""
+
+    solver: str
+    values: dict[object, float]  # Vary node -> value to use in this pass
+    achieved: dict[object, float] = field(default_factory=dict)  # Achieve node -> achieved value
+    objective: float | None = None
+    constraints: dict[object, float] = field(default_factory=dict)  # NonlinearConstraint node -> lhs - rhs
+
+
+@dataclass
+class RunContext:
+    """Everything a run needs besides the world: outputs, warnings, options."""
+
+    out_dir: Path
+    quiet: bool = False
+    progress: bool = True
+    warnings: list[str] = field(default_factory=list)
+    outputs: list[str] = field(default_factory=list)
+    #: True while a solver iterates: subscribers do not write (the converged pass does)
+    silent: bool = False
+    passes: list[SolverPass] = field(default_factory=list)
+    solver_results: list[dict] = field(default_factory=list)
+    analysis_results: list[dict] = field(default_factory=list)
+
+
+class Executor:
+    """Runs statements against a :class:`World`."""
+
+    def __init__(self, res: Resources, world: World, frames: FrameService, ctx: RunContext, outputs) -> None:
+        from missionseq.interp.propagate import PropagationService
+
+        self.res = res
+        self.checked = res.checked
+        self.world = world
+        self.frames = frames
+        self.ctx = ctx
+        self.compiler = Compiler(res.checked, frames)
+        self.outputs = outputs
+        self.propagation = PropagationService(self)
+        self.handlers: dict[type, Callable] = {
+            A.Assign: self._assign, A.Propagate: self.propagation.execute, A.Maneuver: self._maneuver,
+            A.FiniteBurnToggle: self.propagation.toggle_finite_burn, A.Vary: self._vary, A.Achieve: self._achieve,
+            A.Minimize: self._minimize, A.NonlinearConstraint: self._constraint, A.Report: self._report,
+            A.Toggle: self._toggle, A.Stop: self._stop, A.OtherCommand: self._other, A.IfBlock: self._if,
+            A.WhileBlock: self._while, A.ForBlock: self._for, A.SolverBlock: self._solver_block,
+            A.ScriptBlock: self._script, A.AnalyzeBlock: self._analyze,
+        }
+
+    # ---------------------------------------------------------------- running
+    def run(self, stmts) -> None:
+        for s in stmts:
+            self.execute(s)
+
+    def execute(self, s) -> None:
+        try:
+            self.handlers[type(s)](s)
+        except (MissionseqError, StopMission):
+            raise
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+            raise RunError("R100", f"{type(s).__name__} failed: {exc}", s.span) from exc
+
+    def value(self, e, world=None):
+        return self.compiler.value(e, world or self.world)
+
+    def scalar(self, e, what: str) -> float:
+        v = self.value(e)
+        if isinstance(v, np.ndarray) and v.size == 1:
+            v = float(v.reshape(()))
+        if isinstance(v, (str, list, np.ndarray)):
+            raise RunError("R108", f"{what} must be a number", e.span)
+        return float(v)
+
+    # ---------------------------------------------------------------- simple commands
+    def _assign(self, s: A.Assign) -> None:
+        self.compiler.assign_target(s.target, self.value(s.value), self.world)
+
+    def _maneuver(self, s: A.Maneuver) -> None:
+        from missionseq.interp.burns import apply_impulsive
+
+        apply_impulsive(self, s.burn, s.spacecraft.parts[0], s.span)
+
+    def _current_pass(self, solver: str) -> SolverPass | None:
+        for p in reversed(self.ctx.passes):
+            if p.solver == solver:
+                return p
+        return None
+
+    def _vary(self, s: A.Vary) -> None:
+        p = self._current_pass(s.solver)
+        if p is not None and s in p.values:
+            self.compiler.assign_target(s.target, p.values[s], self.world)
+        elif s.initial is not None:
+            self.compiler.assign_target(s.target, self.scalar(s.initial, "Vary's initial value"), self.world)
+
+    def _achieve(self, s: A.Achieve) -> None:
+        p = self._current_pass(s.solver)
+        if p is not None:
+            p.achieved[s] = self.scalar(s.goal, "Achieve's goal")
+
+    def _minimize(self, s: A.Minimize) -> None:
+        p = self._current_pass(s.solver)
+        if p is not None:
+            p.objective = self.scalar(s.objective, "Minimize's objective")
+
+    def _constraint(self, s: A.NonlinearConstraint) -> None:
+        p = self._current_pass(s.solver)
+        if p is not None:
+            p.constraints[s] = self.scalar(s.lhs, "the constraint") - self.scalar(s.rhs, "the constraint")
+
+    def _report(self, s: A.Report) -> None:
+        if self.ctx.silent or not self.world.subscribers_on.get(s.file, True):
+            return
+        names = [_label(it) for it in s.items]
+        values = [self.value(it) for it in s.items]
+        self.outputs.report(s.file, names, values)
+
+    def _toggle(self, s: A.Toggle) -> None:
+        for t in s.targets:
+            self.world.subscribers_on[t.dotted] = s.on
+
+    def _stop(self, s: A.Stop) -> None:
+        raise StopMission()
+
+    def _other(self, s: A.OtherCommand) -> None:
+        return None  # plot-only commands (the checker rejected all others)
+
+    # ---------------------------------------------------------------- control flow
+    def _if(self, s: A.IfBlock) -> None:
+        self.run(s.body if self.compiler.cond(s.condition)(self.world) else s.orelse)
+
+    def _while(self, s: A.WhileBlock) -> None:
+        cond = self.compiler.cond(s.condition)
+        n = 0
+        while cond(self.world):
+            self.run(s.body)
+            n += 1
+            if n > 10_000_000:
+                raise RunError("R109", "While loop ran 10 million times; stopping", s.span)
+
+    def _for(self, s: A.ForBlock) -> None:
+        start = self.scalar(s.start, "For start")
+        step = self.scalar(s.step, "For step") if s.step is not None else 1.0
+        end = self.scalar(s.end, "For end")
+        if step == 0:
+            raise RunError("R110", "For loop step is zero", s.span)
+        ref = self.checked.refs[s.var]
+        n = int(np.floor((end - start) / step + 1e-12)) + 1
+        for i in range(max(n, 0)):
+            params.write(ref, start + i * step, self.world, self.frames)
+            self.run(s.body)
+
+    def _script(self, s: A.ScriptBlock) -> None:
+        self.run(s.body)
+
+    def _solver_block(self, s: A.SolverBlock) -> None:
+        from missionseq.interp.solver_glue import run_solver_block
+
+        run_solver_block(self, s)
+
+    def _analyze(self, s: A.AnalyzeBlock) -> None:
+        from missionseq.interp.analysis_glue import run_analyze_block
+
+        run_analyze_block(self, s)
+
+
+def _label(e) -> str:
+    """GMAT's column header for a reported item."""
+    match e:
+        case A.Name():
+            return e.dotted
+        case A.Call():
+            return f"{e.func.dotted}({', '.join(_label(a) for a in e.args)})"
+        case A.Number():
+            return e.text
+        case A.String():
+            return e.value
+    return "expr"

@@ -1,0 +1,185 @@
+"""The run's subscribers: ReportFile, EphemerisFile, XYPlot and OrbitView.
+
+GMAT's model: subscribers receive data at every propagation step (``publish``); ``Report``
+writes one line. Report files are written as the run goes (flushed per line, so a failure keeps
+what was written); ephemerides and plots are written at the end of the run (also after a run-time
+failure, with what was collected).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from missionseq.interp import params
+from missionseq.interp.build import Resources
+
+
+@dataclass
+class _Series:
+    t: list[float] = field(default_factory=list)
+    rows: list[np.ndarray] = field(default_factory=list)
+
+
+class OutputManager:
+    """Owns the writers of one run; every file goes under ``out_dir`` (escapes are warned about)."""
+
+    def __init__(self, res: Resources, out_dir: Path, ctx, frames) -> None:
+        self.res = res
+        self.out_dir = out_dir
+        self.ctx = ctx
+        self.frames = frames
+        self._writers: dict[str, object] = {}
+        self._ephem: dict[str, _Series] = {}
+        self._xy: dict[str, tuple[list, dict[str, list]]] = {}
+        self._orbit: dict[str, dict[str, list]] = {}
+        checked = res.checked
+        self.report_files = checked.of_type("ReportFile")
+        self.ephemeris_files = [e for e in checked.of_type("EphemerisFile") if res.get(e, "WriteEphemeris", True)]
+        self.xy_plots = checked.of_type("XYPlot")
+        self.orbit_views = checked.of_type("OrbitView")
+        sp = checked.subscriber_params
+        self._add_refs = {rf: sp.get((rf, "Add"), []) for rf in self.report_files}
+        for p in self.xy_plots:
+            self._xy[p] = ([], {text: [] for text, _ref in sp.get((p, "YVariables"), [])})
+
+    # ---------------------------------------------------------------- helpers
+    def _path(self, name: str, default: str) -> Path:
+        from missionseq.io.paths import safe_output_path
+
+        requested = str(self.res.get(name, "Filename", "") or default)
+        path, warning = safe_output_path(self.out_dir, requested)
+        if warning and path.as_posix() not in self.ctx.outputs:
+            self.ctx.warnings.append(f"{self.res.span(name, 'Filename')}: warning[W205]: {name}.Filename: {warning}")
+        if path.as_posix() not in self.ctx.outputs:
+            self.ctx.outputs.append(path.as_posix())
+        return path
+
+    def writer(self, rf: str):
+        w = self._writers.get(rf)
+        if w is None:
+            from missionseq.io.report import ReportFileWriter, parse_delimiter
+
+            v = self.res.values[rf]
+            w = ReportFileWriter(self._path(rf, f"{rf}.txt"), precision=int(v["Precision"]),
+                                 column_width=int(v["ColumnWidth"]), delimiter=parse_delimiter(str(v["Delimiter"])),
+                                 write_headers=bool(v["WriteHeaders"]), left_justify=bool(v["LeftJustify"]),
+                                 zero_fill=bool(v["ZeroFill"]), fixed_width=bool(v["FixedWidth"]))
+            self._writers[rf] = w
+        return w
+
+    # ---------------------------------------------------------------- data in
+    def report(self, rf: str, names, values) -> None:
+        if not self.res.get(rf, "WriteReport", True):
+            return
+        self.writer(rf).report(names, values)
+
+    def publish(self, world, sc_names, samples_t: np.ndarray, samples_rv: dict[str, np.ndarray]) -> None:
+        """Data at propagation steps: ``samples_rv[sc]`` is (k,6) internal states at ``samples_t``."""
+        if self.ctx.silent:
+            return
+        on = world.subscribers_on
+        for rf, refs in self._add_refs.items():
+            if refs and on.get(rf, True) and self.res.get(rf, "WriteReport", True):
+                names = [text for text, _ref in refs]
+                for i, t in enumerate(samples_t):
+                    vals = self._values_at(world, [r for _t, r in refs], t, {k: v[i] for k, v in samples_rv.items()})
+                    self.writer(rf).write_row(vals, names=names)
+        for ef in self.ephemeris_files:
+            sc = self.res.get(ef, "Spacecraft")
+            if on.get(ef, True) and sc in samples_rv:
+                s = self._ephem.setdefault(ef, _Series())
+                for i, t in enumerate(samples_t):
+                    if s.t and t == s.t[-1]:
+                        continue
+                    s.t.append(float(t))
+                    s.rows.append(samples_rv[sc][i].copy())
+        for p in self.xy_plots:
+            if not on.get(p, True):
+                continue
+            xs, ys = self._xy[p]
+            sp = self.res.checked.subscriber_params
+            xrefs = sp.get((p, "XVariable"), [])
+            if not xrefs:
+                continue
+            xref = xrefs[0][1]
+            yrefs = dict(sp.get((p, "YVariables"), []))
+            for i, t in enumerate(samples_t):
+                state = {k: v[i] for k, v in samples_rv.items()}
+                xs.append(self._values_at(world, [xref], t, state)[0])
+                for k, r in yrefs.items():
+                    ys[k].append(self._values_at(world, [r], t, state)[0])
+        for ov in self.orbit_views:
+            if not on.get(ov, True):
+                continue
+            tracks = self._orbit.setdefault(ov, {})
+            for sc, rv in samples_rv.items():
+                if sc in [str(a) for a in (self.res.get(ov, "Add") or ())]:
+                    cs = str(self.res.get(ov, "CoordinateSystem"))
+                    local = np.atleast_2d(self.frames.from_internal(rv, samples_t, cs))
+                    tracks.setdefault(sc, []).extend(local[:, :3])
+
+    def _values_at(self, world, refs, t, states: dict[str, np.ndarray]):
+        saved = {}
+        for name, rv in states.items():
+            sc = world.spacecraft[name]
+            saved[name] = (sc.epoch, sc.rv)
+            sc.epoch, sc.rv = float(t), rv
+        try:
+            return [np.nan if r is None else params.read(r, world, self.frames) for r in refs]
+        finally:
+            for name, (ep, rv) in saved.items():
+                world.spacecraft[name].epoch, world.spacecraft[name].rv = ep, rv
+
+    # ---------------------------------------------------------------- end of run
+    def close(self) -> None:
+        for w in self._writers.values():
+            w.close()
+        self._write_ephemerides()
+        self._draw_plots()
+
+    def _write_ephemerides(self) -> None:
+        from missionseq.io.oem import OEMSegment, gmat_center_name, gmat_ref_frame, write_oem
+        from missionseq.time import from_tdb
+
+        for ef, s in self._ephem.items():
+            if len(s.t) < 2:
+                continue
+            v = self.res.values[ef]
+            cs = str(v["CoordinateSystem"])
+            origin, axes = self.frames._cs(cs)
+            t = np.array(s.t)
+            states = np.atleast_2d(self.frames.from_internal(np.array(s.rows), t, cs))
+            fmt = str(v["EpochFormat"])
+            scale = fmt.replace("Gregorian", "").replace("ModJulian", "")
+            epochs = [_iso(from_tdb(x, f"{scale}Gregorian", decimals=6)) for x in t]
+            interp = "HERMITE" if str(v["Interpolator"]).lower().startswith("hermite") else "LAGRANGE"
+            write_oem(self._path(ef, f"{ef}.oem"), object_name=str(v["Spacecraft"]), object_id=str(v["Spacecraft"]),
+                      center_name=gmat_center_name(origin), ref_frame=gmat_ref_frame(axes, origin),
+                      time_system=scale if scale != "A1" else "TAI",
+                      segments=[OEMSegment(epochs=epochs, states=states, interpolation=interp,
+                                           degree=int(v["InterpolationOrder"]))])
+
+    def _draw_plots(self) -> None:
+        from missionseq.io.plots import draw_orbit_view, draw_xy_plot
+
+        for p, (xs, ys) in self._xy.items():
+            if xs:
+                draw_xy_plot(self._path(p, f"{p}.png"), title=p, x_label=str(self.res.get(p, "XVariable")),
+                             x=np.array(xs, dtype=float), series={k: np.array(v, dtype=float) for k, v in ys.items()})
+        for ov, tracks in self._orbit.items():
+            if tracks:
+                cs = str(self.res.get(ov, "CoordinateSystem"))
+                draw_orbit_view(self._path(ov, f"{ov}.png"), title=ov,
+                                trajectories={k: np.array(v) for k, v in tracks.items()}, frame_name=cs)
+
+
+_MONTHS = {m: i + 1 for i, m in enumerate(("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct",
+                                           "Nov", "Dec"))}
+
+
+def _iso(gregorian: str) -> str:
+    """GMAT's '01 Jan 2000 11:59:28.000000' -> CCSDS '2000-01-01T11:59:28.000000'."""
+    day, mon, year, clock = gregorian.split()
+    return f"{year}-{_MONTHS[mon]:02d}-{int(day):02d}T{clock}"

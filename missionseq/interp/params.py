@@ -1,0 +1,117 @@
+"""Reading and setting resolved parameters (:class:`~missionseq.model.parameters.ParamRef`).
+
+Spacecraft orbit parameters are computed by :mod:`missionseq.frames.elements` from the state in
+the right frame: frame-dependent ones (``X``, ``INC``, ...) in the named coordinate system,
+body-dependent ones (``SMA``, ``RMAG``, ...) relative to the body in ICRF axes, as GMAT does.
+:func:`orbit_values` is vectorized so stopping conditions evaluate many steps at once.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from missionseq.interp.frames_adapter import FrameService
+from missionseq.interp.world import World
+from missionseq.lang.diagnostics import RunError
+from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
+
+SECONDS_PER_DAY = 86400.0
+_CART = {"X": 0, "Y": 1, "Z": 2, "VX": 3, "VY": 4, "VZ": 5}
+
+
+def orbit_values(ref: ParamRef, t: np.ndarray, rv: np.ndarray, frames: FrameService) -> np.ndarray:
+    """Values (k,) of an orbit parameter for internal states ``rv`` (k,6) at TDB epochs ``t`` (k,)."""
+    from missionseq.frames.elements import orbit_parameter
+
+    info = SPACECRAFT_PARAMETERS[ref.name]
+    if info.dependency == "frame":
+        states = frames.from_internal(rv, t, ref.dep)
+        states = np.atleast_2d(states)
+        if ref.name in _CART:
+            return states[:, _CART[ref.name]]
+        mu = frames.origin_mu(ref.dep)
+        return np.asarray(orbit_parameter(ref.name, states, mu), dtype=float)
+    body = ref.dep
+    states = frames.relative_to_body(rv, t, body)
+    c = frames.constants[body]
+    if ref.name in ("Periapsis", "Apoapsis"):
+        return np.einsum("ij,ij->i", states[:, :3], states[:, 3:])
+    kwargs = {"radius": c["radius"], "flattening": c["flattening"]} if ref.name == "Altitude" else {}
+    return np.asarray(orbit_parameter(ref.name, states, c["mu"], **kwargs), dtype=float)
+
+
+def read(ref: ParamRef, world: World, frames: FrameService):
+    """Current value of a parameter: a float, an ndarray (Arrays) or a str (String, Gregorian)."""
+    from missionseq.time import from_tdb
+
+    k = ref.kind
+    if k == "variable":
+        return world.variables[ref.owner]
+    if k == "array":
+        return world.arrays[ref.owner]
+    if k == "string":
+        return world.strings[ref.owner]
+    if k == "field":
+        if ref.owner in world.spacecraft:
+            sc = world.spacecraft[ref.owner]
+            return {"DryMass": sc.dry_mass, "Cr": sc.cr, "Cd": sc.cd, "SRPArea": sc.srp_area,
+                    "DragArea": sc.drag_area}.get(ref.name, np.nan)
+        return float(world.fields[(ref.owner, ref.name)])
+    if k == "hardware":
+        sc = world.spacecraft[ref.owner]
+        if ref.name == "FuelMass" and ref.sub in sc.tanks:
+            return sc.tanks[ref.sub].fuel_mass
+        return float(world.fields[(ref.sub, ref.name)])
+    # spacecraft parameter
+    sc = world.spacecraft[ref.owner]
+    name = ref.name
+    if name == "ElapsedSecs":
+        return sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)
+    if name == "ElapsedDays":
+        return (sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)) / SECONDS_PER_DAY
+    if name.endswith("ModJulian") or name.endswith("Gregorian"):
+        return from_tdb(sc.epoch, name)
+    if name == "CurrA1MJD":
+        return from_tdb(sc.epoch, "A1ModJulian")
+    if name == "TotalMass":
+        return sc.total_mass
+    if name in ("DryMass", "Cr", "Cd", "SRPArea", "DragArea"):
+        return read(ParamRef("field", ref.owner, "Spacecraft", name), world, frames)
+    try:
+        return float(orbit_values(ref, np.array([sc.epoch]), sc.rv[None, :], frames)[0])
+    except ArithmeticError as exc:  # e.g. a Keplerian element of a parabolic orbit
+        raise RunError("R102", f"{ref.label} cannot be computed: {exc}") from exc
+
+
+def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
+    """Set a settable parameter (Variable, Array, String, resource field, Cartesian element)."""
+    k = ref.kind
+    if k == "variable":
+        world.variables[ref.owner] = float(value)
+    elif k == "array":
+        arr = np.asarray(value, dtype=float)
+        if arr.size != world.arrays[ref.owner].size:
+            raise RunError("R103", f"Array {ref.owner} has {world.arrays[ref.owner].size} elements, "
+                                   f"the value has {arr.size}")
+        world.arrays[ref.owner] = arr.reshape(world.arrays[ref.owner].shape).copy()
+    elif k == "string":
+        world.strings[ref.owner] = str(value)
+    elif k == "field":
+        if ref.owner in world.spacecraft:
+            sc = world.spacecraft[ref.owner]
+            attr = {"DryMass": "dry_mass", "Cr": "cr", "Cd": "cd", "SRPArea": "srp_area", "DragArea": "drag_area"}
+            setattr(sc, attr[ref.name], float(value))
+        else:
+            world.fields[(ref.owner, ref.name)] = float(value)
+    elif k == "hardware":
+        sc = world.spacecraft[ref.owner]
+        if ref.name == "FuelMass" and ref.sub in sc.tanks:
+            sc.tanks[ref.sub].fuel_mass = float(value)
+        else:
+            world.fields[(ref.sub, ref.name)] = float(value)
+    elif k == "sc" and ref.name in _CART:
+        sc = world.spacecraft[ref.owner]
+        local = frames.from_internal(sc.rv, sc.epoch, ref.dep).copy()
+        local[_CART[ref.name]] = float(value)
+        sc.rv = frames.to_internal(local, sc.epoch, ref.dep)
+    else:
+        raise RunError("R104", f"{ref.label} cannot be set")

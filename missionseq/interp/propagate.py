@@ -1,0 +1,396 @@
+"""``Propagate`` and finite burns: turn script resources into propagation specs, stopping
+conditions into events, and run :mod:`missionseq.propagation`.
+
+GMAT's semantics kept here:
+
+- a bare ``ForceModel`` is Earth with a 4x4 field until ``PrimaryBodies`` or ``PointMasses`` is
+  set; a ``Propagator`` without ``FM`` is an Earth point mass with RungeKutta89;
+- ``CentralBody = Earth; PointMasses = {Earth, Luna, Sun}`` lists the central body among the point
+  masses (its gravity is the central term);
+- ``ElapsedSecs``/``ElapsedDays`` count from the start of this ``Propagate``; with ``BackProp`` a
+  positive value is taken as that much time backwards;
+- a parameter stop fires on the first crossing of its value after the start (a condition already
+  met at the start does not stop the propagation at once).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from missionseq.interp.params import SECONDS_PER_DAY, orbit_values
+from missionseq.lang import ast as A
+from missionseq.lang.diagnostics import RunError
+from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
+
+#: Propagation with only event stops is bounded so a condition that is never met ends clearly.
+MAX_EVENT_SPAN_S = 3650.0 * SECONDS_PER_DAY
+#: Ephemeris tables are built around the epochs in use, this far either side (extended on need).
+TABLE_MARGIN_S = 400.0 * SECONDS_PER_DAY
+ANGLE_PARAMS = ("TA", "MA", "EA", "RAAN", "AOP", "INC")
+
+
+@dataclass
+class _PropSetup:
+    spec: object
+    central: str
+    has_table: bool
+
+
+class PropagationService:
+    """Executes ``Propagate`` and ``Begin/EndFiniteBurn`` for one :class:`Executor`."""
+
+    def __init__(self, ex) -> None:
+        self.ex = ex
+        self._setups: dict[str, _PropSetup] = {}
+        self._propagators: dict[str, tuple[tuple[float, float], object]] = {}
+
+    # ---------------------------------------------------------------- specs
+    def setup(self, prop_name: str) -> _PropSetup:
+        s = self._setups.get(prop_name)
+        if s is None:
+            s = self._build_setup(prop_name)
+            self._setups[prop_name] = s
+        return s
+
+    def _build_setup(self, prop_name: str) -> _PropSetup:
+        from missionseq.dynamics.constants import BodyConstants
+        from missionseq.dynamics.forces import ForceModelSpec
+        from missionseq.propagation.spec import IntegratorSpec, PropagatorSpec
+
+        res = self.ex.res
+        pv = res.values[prop_name]
+        fm_name = pv.get("FM")
+        consts = {b: BodyConstants(c["mu"], c["radius"]) for b, c in self.ex.frames.constants.items()}
+        if fm_name:
+            fv = res.values[fm_name]
+            central = str(fv.get("CentralBody") or "Earth")
+            primaries = list(fv.get("PrimaryBodies") or [])
+            points = list(fv.get("PointMasses") or [])
+            gravity = []
+            if fv.get("PrimaryBodies") is None and fv.get("PointMasses") is None:
+                gravity = [self._gravity(fm_name, central)]  # GMAT's bare ForceModel: 4x4 field
+            for body in primaries:
+                gravity.append(self._gravity(fm_name, body))
+            if central not in primaries and central not in points and primaries:
+                raise RunError("R301", f"{fm_name}: CentralBody {central} is neither in PrimaryBodies nor in "
+                                       "PointMasses", res.span(fm_name, "CentralBody"))
+            gravity = [g for g in gravity if g is not None]
+            if fv.get("SRP"):
+                raise RunError("R302", f"{fm_name}.SRP: solar radiation pressure is not wired into the propagator "
+                                       "yet", res.span(fm_name, "SRP"))
+            fm = ForceModelSpec(central_body=central, point_masses=tuple(b for b in points if b != central),
+                                constants=consts, error_control=str(fv.get("ErrorControl") or "RSSStep"),
+                                gravity_fields=tuple(gravity))
+        else:
+            central = "Earth"
+            fm = ForceModelSpec(central_body="Earth", constants=consts)
+        try:
+            ig = IntegratorSpec(type=str(pv["Type"]), accuracy=float(pv["Accuracy"]),
+                                initial_step=float(pv["InitialStepSize"]), min_step=float(pv["MinStep"]),
+                                max_step=float(pv["MaxStep"]), max_step_attempts=int(pv["MaxStepAttempts"]),
+                                stop_if_accuracy_violated=bool(pv["StopIfAccuracyIsViolated"]))
+        except ValueError as exc:
+            raise RunError("R303", f"{prop_name}: {exc}", res.span(prop_name)) from exc
+        return _PropSetup(PropagatorSpec(integrator=ig, force_model=fm), central, bool(fm.point_masses))
+
+    def _gravity(self, fm_name: str, body: str):
+        """Spherical-harmonic field settings for ``body``; degree 0 is a point mass (None)."""
+        fv = self.ex.res.values[fm_name]
+        deg = int(fv.get(f"GravityField.{body}.Degree", 4))
+        order = int(fv.get(f"GravityField.{body}.Order", 4))
+        if deg < 2:
+            return None
+        raise RunError("R304", f"{fm_name}: the {deg}x{order} gravity field of {body} is not wired into the "
+                               "propagator yet; set PointMasses (or GravityField.{body}.Degree = 0)",
+                       self.ex.res.span(fm_name))
+
+    def propagator(self, prop_name: str, t_lo: float, t_hi: float):
+        from missionseq.propagation.propagator import Propagator
+
+        setup = self.setup(prop_name)
+        cached = self._propagators.get(prop_name)
+        if cached is not None:
+            (lo, hi), p = cached
+            if not setup.has_table or (lo <= t_lo and t_hi <= hi):
+                return p
+        if setup.has_table:
+            span = (t_lo - TABLE_MARGIN_S, t_hi + TABLE_MARGIN_S)
+            lo_e, hi_e = self.ex.frames.ephem.span_tdb
+            span = (max(span[0], lo_e), min(span[1], hi_e))
+            p = Propagator(setup.spec, self.ex.frames.ephem, span)
+        else:
+            span = (-np.inf, np.inf)
+            p = Propagator(setup.spec)
+        self._propagators[prop_name] = (span, p)
+        return p
+
+    # ---------------------------------------------------------------- Propagate
+    def execute(self, s: A.Propagate) -> None:
+        ex = self.ex
+        props = {g.propagator for g in s.groups}
+        if len(props) > 1:
+            raise RunError("R305", "propagating with several different propagators in one command is not "
+                                   "supported yet; use one Propagate per propagator", s.span)
+        prop_name = s.groups[0].propagator
+        names = [sc.parts[0] for g in s.groups for sc in g.spacecraft]
+        sats = [ex.world.spacecraft[n] for n in names]
+        t0 = sats[0].epoch
+        if any(abs(sc.epoch - t0) > 1e-6 for sc in sats):
+            raise RunError("R306", "spacecraft propagated together must be at the same epoch", s.span)
+        direction = -1 if s.backprop else 1
+        t_stop, events, checks = self._stops(s, names, t0, direction)
+        setup = self.setup(prop_name)
+        for n in names:
+            ex.world.elapsed_origin[n] = t0
+        if t_stop is None and not events:
+            return  # GMAT: a Propagate without stopping conditions takes one step; we take none
+        bound = t_stop if t_stop is not None else t0 + direction * MAX_EVENT_SPAN_S
+        prop = self.propagator(prop_name, min(t0, bound), max(t0, bound))
+        states = np.array([self._to_central(sc.rv, t0, setup.central) for sc in sats])
+        masses = np.array([sc.total_mass for sc in sats])
+        thrust, limits = self._thrust(sats, s.span)
+        run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits)
+        bar = self._progress(t0, bound)
+        try:
+            while True:
+                try:
+                    out = run.advance(t_stop if t_stop is not None else bound, events, direction,
+                                      record=self._recording(), progress=bar.set_time if bar else None)
+                except RunError as exc:
+                    result = getattr(exc, "result", None)
+                    if result is not None:
+                        self._finish(names, sats, result, setup.central, masses)
+                    raise self._positioned(exc, s) from exc
+                self._finish(names, sats, out, setup.central, masses)
+                if out.fired is None:
+                    if t_stop is None:
+                        raise RunError("R307", "no stopping condition was met within 10 years of propagation",
+                                       s.span)
+                    break
+                if checks[out.fired] is None or checks[out.fired](out.t, out.states):
+                    break
+                # a wrap-around of an angle, not a real crossing: continue past it
+                run = prop.start(out.t, out.states, out.masses, thrust=thrust, mass_limits=limits)
+        finally:
+            if bar:
+                bar.close()
+
+    def _recording(self) -> bool:
+        return not self.ex.ctx.silent
+
+    def _progress(self, t0: float, t1: float):
+        ctx = self.ex.ctx
+        if ctx.quiet or not ctx.progress or ctx.silent:
+            return None
+        from missionseq.io.progress import ProgressBar
+
+        bar = ProgressBar(total=abs(t1 - t0) / SECONDS_PER_DAY, label="Propagate", unit="day")
+        if not bar.enabled:
+            return None
+        bar.set_time = lambda t: bar.set(abs(t - t0) / SECONDS_PER_DAY)
+        return bar
+
+    def _to_central(self, rv: np.ndarray, t: float, central: str) -> np.ndarray:
+        return self.ex.frames.relative_to_body(rv[None, :], np.array([t]), central)[0]
+
+    def _from_central(self, states: np.ndarray, t: np.ndarray, central: str) -> np.ndarray:
+        """(k,6) central-body states -> internal (Earth-centred)."""
+        if central == "Earth":
+            return states
+        return states + self.ex.frames._origin_state(central, t)
+
+    def _finish(self, names, sats, out, central: str, masses0: np.ndarray) -> None:
+        ex = self.ex
+        t = float(out.t)
+        for i, (n, sc) in enumerate(zip(names, sats)):
+            sc.epoch = t
+            sc.rv = self._from_central(out.states[i][None, :], np.array([t]), central)[0].copy()
+            self._draw_fuel(sc, float(masses0[i] - out.masses[i]))
+            masses0[i] = out.masses[i]
+        if self._recording() and len(out.samples_t):
+            st = np.asarray(out.samples_t)
+            samples = {n: self._from_central(out.samples_states[:, i, :], st, central) for i, n in enumerate(names)}
+            ex.outputs.publish(ex.world, names, st, samples)
+
+    def _draw_fuel(self, sc, used: float) -> None:
+        if used == 0.0:
+            return
+        for tank in self._burn_tanks(sc):
+            take = used if tank.allow_negative else min(used, max(tank.fuel_mass, 0.0)) if used > 0 else used
+            tank.fuel_mass -= take
+            used -= take
+            if used == 0.0:
+                return
+        if sc.tanks and used != 0.0:
+            next(iter(sc.tanks.values())).fuel_mass -= used
+
+    # ---------------------------------------------------------------- stopping conditions
+    def _stops(self, s: A.Propagate, names, t0: float, direction: int):
+        from missionseq.propagation.events import Event
+        from missionseq.time import to_tdb
+
+        ex = self.ex
+        t_candidates: list[float] = []
+        events, checks = [], []
+        central = self.setup(s.groups[0].propagator).central
+        for st in s.stops:
+            ref: ParamRef = ex.checked.refs[st.param]
+            if ref.kind != "sc":
+                events.append(self._value_event(st, ref, names, central, Event))
+                checks.append(None)
+                continue
+            name = ref.name
+            if name in ("ElapsedSecs", "ElapsedDays"):
+                v = ex.scalar(st.value, "the stopping value")
+                secs = v * (SECONDS_PER_DAY if name == "ElapsedDays" else 1.0)
+                if direction < 0 and secs > 0:
+                    secs = -secs
+                if secs * direction < 0:
+                    raise RunError("R308", f"{st.param.dotted} = {v:g} points against the propagation direction",
+                                   st.span)
+                t_candidates.append(t0 + secs)
+                continue
+            if name.endswith("ModJulian"):
+                v = ex.scalar(st.value, "the stopping epoch")
+                t_candidates.append(to_tdb(v, name))
+                continue
+            if name.endswith("Gregorian"):
+                t_candidates.append(to_tdb(str(ex.value(st.value)), name))
+                continue
+            if name in ("Periapsis", "Apoapsis"):
+                events.append(self._orbit_event(ref, names, central, 0.0, +1 if name == "Periapsis" else -1, Event))
+                checks.append(None)
+                continue
+            if SPACECRAFT_PARAMETERS[name].kind != "real" or name in ("TotalMass", "DryMass"):
+                events.append(self._value_event(st, ref, names, central, Event))
+                checks.append(None)
+                continue
+            target = ex.scalar(st.value, "the stopping value")
+            events.append(self._orbit_event(ref, names, central, target, 0, Event))
+            checks.append(self._angle_check(ref, names, central, target) if name in ANGLE_PARAMS else None)
+        t_stop = None
+        if t_candidates:
+            ahead = [t for t in t_candidates if (t - t0) * direction >= 0]
+            if not ahead:
+                raise RunError("R308", "every epoch stopping condition lies behind the start", s.span)
+            t_stop = min(ahead, key=lambda t: abs(t - t0))
+        return t_stop, events, checks
+
+    def _orbit_event(self, ref: ParamRef, names, central: str, target: float, direction: int, Event):
+        idx = names.index(ref.owner)
+        frames = self.ex.frames
+        angle = ref.name in ANGLE_PARAMS
+
+        def g(t, y):
+            rv = self._from_central(np.asarray(y)[:, :6], np.asarray(t), central)
+            vals = orbit_values(ref, np.asarray(t), rv, frames) - target
+            return (vals + 180.0) % 360.0 - 180.0 if angle else vals
+        return Event(g=g, direction=direction, spacecraft=idx, name=ref.label)
+
+    def _angle_check(self, ref: ParamRef, names, central: str, target: float):
+        idx = names.index(ref.owner)
+
+        def ok(t, states):
+            rv = self._from_central(np.asarray(states)[idx][None, :], np.array([t]), central)
+            d = (orbit_values(ref, np.array([t]), rv, self.ex.frames)[0] - target + 180.0) % 360.0 - 180.0
+            return abs(d) < 1e-3
+        return ok
+
+    def _value_event(self, st, ref, names, central, Event):
+        raise RunError("R309", f"stopping on '{st.param.dotted}' is not supported yet (stop on an orbit parameter, "
+                               "an epoch or the elapsed time)", st.span)
+
+    # ---------------------------------------------------------------- finite burns
+    def toggle_finite_burn(self, s: A.FiniteBurnToggle) -> None:
+        for sc in s.spacecraft:
+            state = self.ex.world.spacecraft[sc.parts[0]]
+            if s.begin:
+                if s.burn not in state.active_burns:
+                    thrusters = self._burn_thrusters(s.burn, state, s.span)
+                    if not thrusters:
+                        raise RunError("R310", f"FiniteBurn {s.burn} has no thrusters attached to {state.name}",
+                                       s.span)
+                    state.active_burns.append(s.burn)
+            elif s.burn in state.active_burns:
+                state.active_burns.remove(s.burn)
+
+    def _burn_thrusters(self, burn: str, sc, span) -> list[str]:
+        names = [t for t in (self.ex.res.get(burn, "Thrusters") or ())]
+        missing = [t for t in names if t not in sc.thrusters]
+        if missing:
+            raise RunError("R311", f"FiniteBurn {burn} uses {', '.join(missing)}, which {sc.name} does not carry "
+                                   "(add it to the spacecraft's Thrusters)", span)
+        for t in names:
+            tanks = [k for k in (self.ex.res.get(t, "Tank") or ()) if k in sc.tanks]
+            if not tanks:
+                raise RunError("R312", f"thruster {t} has no tank on {sc.name} (set {t}.Tank and "
+                                       f"{sc.name}.Tanks)", span)
+        return names
+
+    def _burn_tanks(self, sc):
+        seen = []
+        for b in sc.active_burns:
+            for t in self.ex.res.get(b, "Thrusters") or ():
+                for k in self.ex.res.get(t, "Tank") or ():
+                    if k in sc.tanks and sc.tanks[k] not in seen:
+                        seen.append(sc.tanks[k])
+        return seen or list(sc.tanks.values())
+
+    def _thrust(self, sats, span):
+        from missionseq.dynamics.thrust import ThrustSpec, chemical_thrust_isp, electric_thrust
+
+        fields = self.ex.world.fields
+        res = self.ex.res
+        out, limits, any_thrust = [], [], False
+        for sc in sats:
+            lst = []
+            for burn in sc.active_burns:
+                for t in self._burn_thrusters(burn, sc, span):
+                    f = lambda k: fields.get((t, k), res.get(t, k))  # noqa: E731
+                    if res.type_of(t) == "ElectricThruster":
+                        power = self._power_w(sc)
+                        thrust_n, isp = electric_thrust(str(res.get(t, "ThrustModel")),
+                                                        thrust_n=float(f("ConstantThrust")), isp_s=float(f("Isp")),
+                                                        efficiency=float(f("FixedEfficiency")), power_w=power,
+                                                        g=float(f("GravitationalAccel")))
+                    else:
+                        tank = next(k for k in res.get(t, "Tank") if k in sc.tanks)
+                        tv = res.values[tank]
+                        thrust_n, isp = chemical_thrust_isp([float(f(f"C{i}")) for i in range(1, 17)],
+                                                            [float(f(f"K{i}")) for i in range(1, 17)],
+                                                            float(tv.get("Pressure", 1500.0)),
+                                                            float(tv.get("Temperature", 20.0)) / float(tv.get("RefTemperature", 20.0) or 1.0))
+                    axes = str(res.get(t, "Axes"))
+                    cs = str(res.get(t, "CoordinateSystem"))
+                    if cs not in ("Local", "EarthMJ2000Eq", "EarthICRF"):
+                        raise RunError("R313", f"thruster {t}: directions in coordinate system {cs} are not "
+                                               "supported yet; use Local axes", span)
+                    lst.append(ThrustSpec(direction=(float(f("ThrustDirection1")), float(f("ThrustDirection2")),
+                                                     float(f("ThrustDirection3"))),
+                                          axes="MJ2000Eq" if cs != "Local" else axes, thrust_n=thrust_n, isp_s=isp,
+                                          origin=str(res.get(t, "Origin")), duty_cycle=float(f("DutyCycle")),
+                                          scale_factor=float(f("ThrustScaleFactor")),
+                                          decrement_mass=bool(res.get(t, "DecrementMass")),
+                                          g=float(f("GravitationalAccel"))))
+            any_thrust |= bool(lst)
+            out.append(lst)
+            tanks = self._burn_tanks(sc) if lst else []
+            usable = sum(tk.fuel_mass for tk in tanks)
+            limits.append(-np.inf if (not lst or any(tk.allow_negative for tk in tanks)) else sc.total_mass - usable)
+        return (out if any_thrust else None), np.array(limits)
+
+    def _power_w(self, sc) -> float:
+        ps = self.ex.res.get(sc.name, "PowerSystem")
+        if not ps:
+            return 0.0
+        return 1000.0 * float(self.ex.res.get(ps, "InitialMaxPower"))
+
+    def _positioned(self, exc: RunError, s: A.Propagate) -> RunError:
+        from missionseq.time import from_tdb
+
+        t = getattr(exc, "t", None)
+        when = f" at {from_tdb(t, 'UTCGregorian')} UTC" if t is not None else ""
+        body = getattr(exc, "body", None)
+        msg = f"impact with {body}{when}" if body else f"{exc.message}{when if 'TDB' not in exc.message else ''}"
+        return RunError(exc.code, msg, s.span)

@@ -1,0 +1,92 @@
+"""Run a checked script end to end and gather the results ``run.json`` holds."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from missionseq.interp.build import body_constants, collect, initial_world
+from missionseq.interp.executor import Executor, RunContext, StopMission
+from missionseq.interp.frames_adapter import EARTH_FRAME, FrameService
+from missionseq.interp.outputs import OutputManager
+from missionseq.lang.checker import CheckedScript
+from missionseq.lang.diagnostics import MissionseqError, RunError
+
+
+def _default_ephemeris():
+    from missionseq.ephem import DE421Ephemeris
+
+    return DE421Ephemeris()
+
+
+def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, progress: bool = True,
+                ephemeris_factory=_default_ephemeris, extra_warnings: list[str] | None = None) -> dict:
+    """Execute ``checked``, writing every output under ``out_dir``; return the results dictionary.
+
+    A run-time failure still writes what was produced and ``run.json`` (status ``"failed"``), then
+    re-raises the :class:`RunError` with the results attached as ``exc.results``.
+    """
+    from missionseq.io.runjson import write_run_json
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    ctx = RunContext(out_dir=out_dir, quiet=quiet, progress=progress)
+    ctx.warnings.extend(extra_warnings or [])
+    res = collect(checked)
+    frames = FrameService(res, body_constants(res), ephemeris_factory)
+    world = initial_world(res, frames)
+    outputs = OutputManager(res, out_dir, ctx, frames)
+    ex = Executor(res, world, frames, ctx, outputs)
+    status, error = "completed", None
+    t0 = time.perf_counter()
+    try:
+        ex.run(checked.script.mission)
+    except StopMission:
+        status = "stopped"
+    except RunError as exc:
+        status, error = "failed", exc
+    finally:
+        try:
+            outputs.close()
+        except (OSError, ValueError) as exc:  # an output that cannot be written is a run-time error
+            if error is None:
+                status, error = "failed", RunError("R501", f"writing outputs failed: {exc}")
+    results = _results(checked, ex, ctx, status, error, time.perf_counter() - t0)
+    path = out_dir / "run.json"
+    results["outputs"].append(path.as_posix())
+    write_run_json(path, results)
+    if error is not None:
+        error.results = results
+        raise error
+    return results
+
+
+def _results(checked, ex, ctx, status, error, wall) -> dict:
+    from missionseq.time import from_tdb, utc_iso
+
+    world = ex.world
+    variables: dict[str, object] = {n: float(v) for n, v in world.variables.items()}
+    variables.update({n: np.asarray(a).tolist() for n, a in world.arrays.items()})
+    variables.update({n: s for n, s in world.strings.items()})
+    spacecraft = {}
+    for name, sc in world.spacecraft.items():
+        rv = ex.frames.from_internal(sc.rv, sc.epoch, EARTH_FRAME)
+        spacecraft[name] = {
+            "epoch_utc": utc_iso(sc.epoch), "epoch_tdb_mjd": from_tdb(sc.epoch, "TDBModJulian"),
+            "epoch_tdb_seconds_past_j2000": sc.epoch, "frame": EARTH_FRAME,
+            "state": [float(x) for x in rv], "total_mass": sc.total_mass, "dry_mass": sc.dry_mass,
+            "tanks": {k: t.fuel_mass for k, t in sc.tanks.items()},
+        }
+    out = {
+        "script": checked.script.path, "status": status, "variables": variables, "spacecraft": spacecraft,
+        "solvers": ctx.solver_results, "analyses": ctx.analysis_results, "outputs": list(ctx.outputs),
+        "warnings": list(ctx.warnings), "wall_s": wall,
+    }
+    if error is not None:
+        out["error"] = {"code": error.code, "message": error.message,
+                        "where": str(error.span) if error.span else None}
+    return out
+
+
+__all__ = ["run_checked", "MissionseqError"]
