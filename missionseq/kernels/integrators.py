@@ -216,7 +216,7 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
                 break
             en = _error_norm(err, y, y1, nsc, nd, err_ctrl)
             if en > tol:
-                if h_try <= hmin and not final:
+                if h_try <= hmin:
                     if stop_if_violated:
                         return ST_ACCURACY, nsteps, t, h, -1, -2
                     h_next = h

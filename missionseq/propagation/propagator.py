@@ -30,6 +30,8 @@ __all__ = ["Propagator", "Run", "AdvanceResult", "EphemerisProvider"]
 #: events are located to this many seconds
 EVENT_TIME_TOL = 1e-8
 _CHUNK = 256
+#: a zero this close (s) to the start of an advance is the one the run stopped on
+START_ZERO_TOL = 1e-6
 
 
 class EphemerisProvider(Protocol):
@@ -377,6 +379,10 @@ class Run:
                     Y = out_y[:rows].reshape(rows, n, nd)[:, ev.spacecraft, :7]
                     gv = np.asarray(ev.g(out_t[:rows], Y), dtype=float)
                     i = first_crossing(gv, ev.direction)
+                    if i == 0 and first and self._starts_on_zero(ev, out_t, out_y, out_f):
+                        # the run starts on this event's zero (it just stopped there): skip it
+                        i = first_crossing(gv[1:], ev.direction)
+                        i = None if i is None else i + 1
                     if i is not None and (best is None or i < best[0]):
                         best = (i, j)
                 if best is not None:
@@ -430,6 +436,16 @@ class Run:
                                         self.t)
                 err.result = finish()
                 raise err
+
+    def _starts_on_zero(self, ev: Event, out_t, out_y, out_f) -> bool:
+        """Whether the zero of ``ev`` in the first step lies within 1e-6 s of its start."""
+        n, nd, sc = self.n, self.nd, ev.spacecraft
+
+        def gfun(tq: float, ys: np.ndarray) -> float:
+            return float(ev.g(np.array([tq]), ys.reshape(n, nd)[sc, :7][None, :])[0])
+
+        t_ev, _ = self._locate(gfun, out_t[0], out_y[0], out_f[0], out_t[1], out_y[1], out_f[1])
+        return abs(t_ev - out_t[0]) < START_ZERO_TOL
 
     # -- failures located like events ---------------------------------------------------------
     def _failure_g(self, st: int, info: int, info2: int) -> Callable[[float, np.ndarray], float]:
