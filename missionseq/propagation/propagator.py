@@ -144,7 +144,8 @@ class Propagator:
             Propagate the 6x6 state transition matrix (identity at ``t0``).
         mass_limits : (n,), optional
             Smallest allowed mass (kg) per spacecraft (total mass minus the usable fuel);
-            falling below raises :class:`MassDepletedError`. ``-inf`` (default) disables.
+            falling below raises :class:`MassDepletedError`. Default 0: the total mass must
+            stay positive (``-inf`` disables the check).
         """
         states = np.atleast_2d(np.asarray(states, dtype=float))
         n = states.shape[0]
@@ -157,7 +158,7 @@ class Propagator:
         y[:, 6] = masses
         if stm:
             y[:, 7:] = np.eye(6).reshape(36)
-        lim = np.full(n, -np.inf) if mass_limits is None else np.asarray(mass_limits, float).reshape(n)
+        lim = np.zeros(n) if mass_limits is None else np.asarray(mass_limits, float).reshape(n)
         return Run(self, float(t0), y.reshape(-1), n, nd, thrust, lim)
 
     def propagate_many(self, t0: float, states: np.ndarray, t1: float, masses: np.ndarray | None = None,
