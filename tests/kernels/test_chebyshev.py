@@ -87,7 +87,8 @@ def test_reexpansion_is_exact_restriction(m):
         assert np.allclose(np.triu(M), M)
         x = (u + 2 * j + 1 - m) / m
         f = C.chebval(x, c)
-        assert np.max(np.abs(C.chebval(u, M @ c) - f)) < 16 * np.finfo(float).eps * np.max(np.abs(f))
+        # round-off of Clenshaw sums scales with sum |c_k|
+        assert np.max(np.abs(C.chebval(u, M @ c) - f)) < 16 * np.finfo(float).eps * np.sum(np.abs(c))
 
 
 def test_kernel_on_de421_table_equals_table_posvel():
