@@ -9,14 +9,14 @@
 
 Plots import matplotlib; import :mod:`missionseq.io.plots` only where plots are drawn.
 """
-from .oem import OEMFile, OEMSegment, read_oem, read_oem_file, write_oem
+from .oem import OEMFile, OEMSegment, OEMWriter, read_oem, read_oem_file, write_oem
 from .paths import safe_output_path
 from .progress import ProgressBar
 from .report import ReportFileWriter, format_array_rows, format_value, parse_delimiter
 from .runjson import read_run_json, spacecraft_record, to_jsonable, write_run_json
 
 __all__ = [
-    "OEMFile", "OEMSegment", "read_oem", "read_oem_file", "write_oem",
+    "OEMFile", "OEMSegment", "OEMWriter", "read_oem", "read_oem_file", "write_oem",
     "safe_output_path",
     "ProgressBar",
     "ReportFileWriter", "format_array_rows", "format_value", "parse_delimiter",

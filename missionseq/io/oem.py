@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["OEMSegment", "OEMFile", "write_oem", "read_oem", "read_oem_file",
+__all__ = ["OEMSegment", "OEMFile", "OEMWriter", "write_oem", "read_oem", "read_oem_file",
            "gmat_ref_frame", "gmat_center_name", "TIME_SYSTEMS", "INTERPOLATIONS"]
 
 #: TIME_SYSTEM values of 502.0-B-2 annex A that missionseq's time package can produce.
@@ -173,11 +173,55 @@ def _comment_lines(comments: Iterable[str]) -> list[str]:
     return out
 
 
+def _header_lines(originator: str, comments: Sequence[str],
+                  creation_date: str | None) -> list[str]:
+    if creation_date is None:
+        creation_date = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%f")[:-3]
+    return ([_kvn("CCSDS_OEM_VERS", "2.0")] + _comment_lines(comments)
+            + [_kvn("CREATION_DATE", creation_date), _kvn("ORIGINATOR", originator)])
+
+
+def _segment_lines(seg: OEMSegment, base: dict[str, str]) -> list[str]:
+    """The lines of one segment (blank line, metadata block, comments, data); validates."""
+    _check_segment(seg)
+    n = len(seg.epochs)
+    meta = dict(base)
+    meta.update({
+        "START_TIME": seg.epochs[0], "USEABLE_START_TIME": seg.epochs[0],
+        "USEABLE_STOP_TIME": seg.epochs[-1], "STOP_TIME": seg.epochs[-1],
+        "INTERPOLATION": seg.interpolation.upper(),
+        "INTERPOLATION_DEGREE": str(max(1, min(int(seg.degree), n - 1))),
+    })
+    meta.update({k.upper(): str(v) for k, v in seg.metadata.items()})
+    for key in _REQUIRED_META:
+        if not str(meta.get(key, "")).strip():
+            raise ValueError(f"OEM metadata {key} must not be empty")
+    unknown = [k for k in meta if k not in _META_KEYS]
+    if unknown:
+        raise ValueError(f"unknown OEM metadata keywords: {unknown}")
+    if meta["TIME_SYSTEM"].upper() not in TIME_SYSTEMS:
+        raise ValueError(f"TIME_SYSTEM must be one of {TIME_SYSTEMS}, "
+                         f"got {meta['TIME_SYSTEM']!r}")
+    lines = ["", "META_START"]
+    lines += [_kvn(k, meta[k]) for k in _META_KEYS if k in meta]
+    lines += ["META_STOP", ""]
+    lines += _comment_lines(seg.comments)
+    for epoch, s in zip(seg.epochs, seg.states):
+        lines.append(epoch + "".join(f"  {x: .16e}" for x in s))
+    return lines
+
+
+def _base_meta(object_name: str, object_id: str, center_name: str, ref_frame: str,
+               time_system: str) -> dict[str, str]:
+    return {"OBJECT_NAME": object_name, "OBJECT_ID": object_id, "CENTER_NAME": center_name,
+            "REF_FRAME": ref_frame, "TIME_SYSTEM": time_system.upper()}
+
+
 def write_oem(path: Path | str, *, object_name: str, object_id: str, center_name: str,
               ref_frame: str, time_system: str, segments: Sequence[OEMSegment],
               originator: str = "missionseq", comments: Sequence[str] = (),
               creation_date: str | None = None) -> Path:
-    """Write an OEM 2.0 file (KVN).
+    """Write an OEM 2.0 file (KVN) in one go; nothing is written if any segment is invalid.
 
     Parameters
     ----------
@@ -204,44 +248,115 @@ def write_oem(path: Path | str, *, object_name: str, object_id: str, center_name
     -------
     Path
         ``path``.
+
+    Raises
+    ------
+    ValueError
+        For no segment, an unknown time system, decreasing or malformed epochs, non-finite
+        states, an unknown interpolation or metadata keyword, or an empty required keyword.
     """
     if not segments:
         raise ValueError("an OEM needs at least one segment")
-    if time_system.upper() not in TIME_SYSTEMS:
-        raise ValueError(f"TIME_SYSTEM must be one of {TIME_SYSTEMS}, got {time_system!r}")
-    if creation_date is None:
-        creation_date = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%f")[:-3]
-    lines = [_kvn("CCSDS_OEM_VERS", "2.0")]
-    lines += _comment_lines(comments)
-    lines += [_kvn("CREATION_DATE", creation_date), _kvn("ORIGINATOR", originator)]
+    base = _base_meta(object_name, object_id, center_name, ref_frame, time_system)
+    lines = _header_lines(originator, comments, creation_date)
     for seg in segments:
-        _check_segment(seg)
-        n = len(seg.epochs)
-        meta: dict[str, str] = {
-            "OBJECT_NAME": object_name, "OBJECT_ID": object_id, "CENTER_NAME": center_name,
-            "REF_FRAME": ref_frame, "TIME_SYSTEM": time_system.upper(),
-            "START_TIME": seg.epochs[0], "USEABLE_START_TIME": seg.epochs[0],
-            "USEABLE_STOP_TIME": seg.epochs[-1], "STOP_TIME": seg.epochs[-1],
-            "INTERPOLATION": seg.interpolation.upper(),
-            "INTERPOLATION_DEGREE": str(max(1, min(int(seg.degree), n - 1))),
-        }
-        meta.update({k.upper(): str(v) for k, v in seg.metadata.items()})
-        for key in _REQUIRED_META:
-            if not str(meta.get(key, "")).strip():
-                raise ValueError(f"OEM metadata {key} must not be empty")
-        unknown = [k for k in meta if k not in _META_KEYS and k != "COMMENT"]
-        if unknown:
-            raise ValueError(f"unknown OEM metadata keywords: {unknown}")
-        lines += ["", "META_START"]
-        lines += [_kvn(k, meta[k]) for k in _META_KEYS if k in meta]
-        lines += ["META_STOP", ""]
-        lines += _comment_lines(seg.comments)
-        for epoch, s in zip(seg.epochs, seg.states):
-            lines.append(epoch + "".join(f"  {x: .16e}" for x in s))
+        lines += _segment_lines(seg, base)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return out
+
+
+class OEMWriter:
+    """Write an OEM while a run goes on: states are added one by one and each segment is
+    written (and flushed) as soon as it ends, so a crashed run keeps its finished segments.
+
+    Parameters
+    ----------
+    path : Path or str
+        Output file; created (and an old one replaced) when the first segment is written.
+    object_name, object_id, center_name, ref_frame, time_system, originator, comments, \
+creation_date
+        As for :func:`write_oem`.
+    interpolation : str
+        ``INTERPOLATION`` of the segments (``'LAGRANGE'`` is GMAT's default).
+    degree : int
+        ``INTERPOLATION_DEGREE`` (GMAT's ``InterpolationOrder``, default 7).
+
+    Examples
+    --------
+    >>> with OEMWriter(p, object_name="Sat", object_id="1", center_name="Earth",
+    ...                ref_frame="EME2000", time_system="UTC") as w:   # doctest: +SKIP
+    ...     w.add("2026-01-01T00:00:00.000", state0)
+    ...     w.new_segment(comments=["after burn TOI"])       # IncludeEventBoundaries
+    ...     w.add("2026-01-01T00:10:00.000", state1)
+    """
+
+    def __init__(self, path: Path | str, *, object_name: str, object_id: str,
+                 center_name: str, ref_frame: str, time_system: str,
+                 originator: str = "missionseq", comments: Sequence[str] = (),
+                 interpolation: str = "LAGRANGE", degree: int = 7,
+                 creation_date: str | None = None) -> None:
+        self.path = Path(path)
+        self._base = _base_meta(object_name, object_id, center_name, ref_frame, time_system)
+        if self._base["TIME_SYSTEM"] not in TIME_SYSTEMS:
+            raise ValueError(f"TIME_SYSTEM must be one of {TIME_SYSTEMS}, got {time_system!r}")
+        self._header = _header_lines(originator, comments, creation_date)
+        self.interpolation = interpolation
+        self.degree = int(degree)
+        self.segments_written = 0
+        self._epochs: list[str] = []
+        self._states: list[np.ndarray] = []
+        self._comments: Sequence[str] = ()
+        self._metadata: dict[str, str] = {}
+        self._closed = False
+
+    def add(self, epoch: str, state: Sequence[float] | np.ndarray) -> None:
+        """Add one ephemeris line: a CCSDS epoch string and a (6,) state in km, km/s."""
+        if self._closed:
+            raise ValueError(f"OEM writer for {self.path} is closed")
+        s = np.asarray(state, dtype=float).ravel()
+        if s.shape != (6,):
+            raise ValueError(f"an OEM state has 6 elements, got {s.shape}")
+        self._epochs.append(epoch)
+        self._states.append(s)
+
+    def _flush_segment(self) -> None:
+        if not self._epochs:
+            return
+        seg = OEMSegment(self._epochs, np.array(self._states), self.interpolation,
+                         self.degree, self._comments, dict(self._metadata))
+        lines = _segment_lines(seg, self._base)
+        if self.segments_written == 0:
+            lines = self._header + lines
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            mode = "w"
+        else:
+            mode = "a"
+        with open(self.path, mode, encoding="utf-8", newline="\n") as fh:
+            fh.write("\n".join(lines) + "\n")
+        self.segments_written += 1
+        self._epochs, self._states = [], []
+
+    def new_segment(self, *, comments: Sequence[str] = (),
+                    metadata: dict[str, str] | None = None) -> None:
+        """End the current segment (written now) and start another with these data comments
+        and metadata overrides."""
+        self._flush_segment()
+        self._comments = tuple(comments)
+        self._metadata = dict(metadata or {})
+
+    def close(self) -> None:
+        """Write the last segment (idempotent). A writer that never got a state writes no file."""
+        if not self._closed:
+            self._flush_segment()
+            self._closed = True
+
+    def __enter__(self) -> "OEMWriter":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def _split_kvn(line: str, where: str) -> tuple[str, str]:

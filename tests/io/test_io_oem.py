@@ -163,3 +163,33 @@ def test_gmat_frame_and_centre_names():
     with pytest.raises(ValueError):
         gmat_ref_frame("BodyFixed", "Luna")
     assert gmat_center_name("Luna") == "Moon" and gmat_center_name("Earth") == "Earth"
+
+
+def test_streaming_writer_matches_write_oem_and_flushes_segments(tmp_path):
+    from missionseq.io.oem import OEMWriter
+    kw = dict(object_name="Sat", object_id="2026-001A", center_name="Earth",
+              ref_frame="EME2000", time_system="UTC", comments=["written by a test"],
+              creation_date="2026-12-12T10:00:00.000")
+    s = _states(4)
+    w = OEMWriter(tmp_path / "s.oem", interpolation="LAGRANGE", degree=7, **kw)
+    w.new_segment(comments=["data comment"])
+    w.add(EPOCHS[0], s[0])
+    w.add(EPOCHS[1], s[1])
+    assert not (tmp_path / "s.oem").exists()
+    w.new_segment(comments=["after the burn"])           # first segment is on disk now
+    assert len(read_oem(tmp_path / "s.oem")) == 1
+    w.add(EPOCHS[2], s[2])
+    w.add(EPOCHS[3], s[3])
+    w.close()
+    w.close()
+    ref = write_oem(tmp_path / "r.oem", segments=[
+        OEMSegment(EPOCHS[:2], s[:2], "LAGRANGE", 7, ["data comment"]),
+        OEMSegment(EPOCHS[2:], s[2:], "LAGRANGE", 7, ["after the burn"])], **kw)
+    assert (tmp_path / "s.oem").read_text() == ref.read_text()
+    with pytest.raises(ValueError):
+        w.add(EPOCHS[3], s[3])
+    empty = OEMWriter(tmp_path / "e.oem", **kw)
+    empty.close()
+    assert not (tmp_path / "e.oem").exists()
+    with pytest.raises(ValueError):
+        OEMWriter(tmp_path / "x.oem", **{**kw, "time_system": "GMT"})

@@ -194,6 +194,15 @@ def test_whole_array_spans_several_lines(tmp_path):
     assert len(lines) == 3
 
 
+def test_wide_array_widens_its_column(tmp_path):
+    path = tmp_path / "r.txt"
+    third = 1.0 / 3.0
+    with ReportFileWriter(path) as rep:
+        rep.report(["A", "t"], [np.full(3, third), 2.0])
+    row = (_libc_format("%1.16g", third) + " ") * 3          # 57 characters
+    assert path.read_text().splitlines()[1] == row.ljust(len(row) + 3) + "2".ljust(26)
+
+
 def test_lines_are_flushed_and_old_file_replaced(tmp_path):
     path = tmp_path / "r.txt"
     path.write_text("old contents\n")
