@@ -23,7 +23,7 @@ def orbit_values(ref: ParamRef, t: np.ndarray, rv: np.ndarray, frames: FrameServ
     from missionseq.frames.elements import orbit_parameter
 
     info = SPACECRAFT_PARAMETERS[ref.name]
-    if info.dependency == "frame":
+    if info.dependency == "frame" and ref.dep not in frames.constants:
         states = frames.from_internal(rv, t, ref.dep)
         states = np.atleast_2d(states)
         if ref.name in _CART:
@@ -35,6 +35,8 @@ def orbit_values(ref: ParamRef, t: np.ndarray, rv: np.ndarray, frames: FrameServ
     c = frames.constants[body]
     if ref.name in ("Periapsis", "Apoapsis"):
         return np.einsum("ij,ij->i", states[:, :3], states[:, 3:])
+    if ref.name in _CART:
+        return states[:, _CART[ref.name]]
     kwargs = {"radius": c["radius"], "flattening": c["flattening"]} if ref.name == "Altitude" else {}
     return np.asarray(orbit_parameter(ref.name, states, c["mu"], **kwargs), dtype=float)
 

@@ -43,7 +43,7 @@ from missionseq.lang.span import Span
 from missionseq.model import schema as S
 from missionseq.model.matrix_checks import psd_problem
 from missionseq.model.parameters import (
-    APSIS_PARAMETERS, BURN_PARAMETERS, SPACECRAFT_PARAMETERS, TANK_PARAMETERS, ParamRef,
+    APSIS_PARAMETERS, BODY_OR_FRAME, BURN_PARAMETERS, SPACECRAFT_PARAMETERS, TANK_PARAMETERS, ParamRef,
 )
 
 #: Scalar functions: name -> number of arguments.
@@ -552,6 +552,9 @@ class _Checker:
                 outputs = o
                 items = o.value.items if isinstance(o.value, A.ListLit) else (o.value,)
                 for it in items:
+                    burn = self.objects.get(it.dotted) if isinstance(it, A.Name) else None
+                    if burn is not None and burn.type_name in ("ImpulsiveBurn", "FiniteBurn"):
+                        continue  # a burn's delta-V vector (3 outputs)
                     self._expr(it)
             elif o.name == "ReportFile":
                 n = self._bare_name(o.value)
@@ -768,6 +771,9 @@ class _Checker:
                                did_you_mean(name, SPACECRAFT_PARAMETERS))
                 return None
             dep_obj = self.objects.get(mid)
+            if info.dependency == "frame" and name in BODY_OR_FRAME and dep_obj is not None \
+                    and dep_obj.type_name == "CelestialBody":
+                return ParamRef("sc", obj.name, "Spacecraft", name, mid)
             if info.dependency == "frame":
                 if dep_obj is None or dep_obj.type_name != "CoordinateSystem":
                     self.bag.error("E102", f"'{name}' depends on a coordinate system; '{mid}' is not one", spans[1],

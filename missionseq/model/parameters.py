@@ -30,9 +30,10 @@ SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
     **_p("X Y Z", "frame", "km", settable=True),
     **_p("VX VY VZ", "frame", "km/s", settable=True),
     **_p("INC RAAN AOP", "frame", "deg"),
-    **_p("HX HY HZ HMAG", "frame", "km^2/s"),
+    **_p("HX HY HZ", "frame", "km^2/s"),
+    **_p("HMAG", "body", "km^2/s"),
     **_p("SMA RadPer RadApo RMAG Altitude", "body", "km"),
-    **_p("VMAG", "body", "km/s"),
+    **_p("VMAG", "frame", "km/s"),
     **_p("ECC", "body", ""),
     **_p("TA MA EA HA", "body", "deg"),
     **_p("Energy C3Energy", "body", "km^2/s^2"),
@@ -50,6 +51,9 @@ SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
     **_p("TotalMass DryMass", "none", "kg"),
     **_p("Cr Cd SRPArea DragArea", "none", ""),
 }
+
+#: Frame-dependent parameters that also accept a body (``Sat.Luna.INC``: the body's MJ2000Eq axes).
+BODY_OR_FRAME = ("INC", "RAAN", "AOP", "HX", "HY", "HZ", "VMAG", "X", "Y", "Z", "VX", "VY", "VZ")
 
 #: Parameters that may stand in a stopping condition without a value.
 APSIS_PARAMETERS = ("Periapsis", "Apoapsis")
