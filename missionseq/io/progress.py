@@ -110,6 +110,15 @@ class ProgressBar:
         if (done and self.value != self._drawn_value) or now - self._last_draw >= self.min_interval:
             self._draw(now)
 
+    def callback(self) -> Callable[[int, int, int], None]:
+        """A ``progress(done, total, failed)`` function driving this bar (the callback shape
+        of the covariance sample loops); ``total`` replaces the bar's total when it changes."""
+        def progress(done: int, total: int, failed: int) -> None:
+            if total and total > 0:
+                self.total = float(total)
+            self.set(done, failed=failed)
+        return progress
+
     # ------------------------------------------------------------------ text
     def rate(self, now: float | None = None) -> float:
         """Progress per second since the first update (NaN before any progress)."""

@@ -106,3 +106,14 @@ def test_format_duration_and_bad_total():
     assert format_duration(float("nan")) == "--:--"
     with pytest.raises(ValueError):
         ProgressBar(0)
+
+
+def test_callback_shape_for_sample_loops():
+    out, clock = FakeTTY(), Clock()
+    bar = ProgressBar(None, label="MC", unit="samples", stream=out, clock=clock)
+    cb = bar.callback()
+    cb(0, 200, 0)
+    clock.t += 1.0
+    cb(200, 200, 3)
+    text = _frames(out)[-1]
+    assert "200/200 samples" in text and "100.0%" in text and "failed 3" in text
