@@ -116,16 +116,16 @@ def cheb_eval_np(c, u):
 
     Returns ``(f, df/du)`` with the shape of ``c[..., 0]``.
     """
-    c = np.asarray(c, dtype=np.float64)
+    c = np.ascontiguousarray(np.moveaxis(np.asarray(c, dtype=np.float64), -1, 0))  # k first
     u = np.asarray(u, dtype=np.float64)
-    b1 = np.zeros(np.broadcast_shapes(c.shape[:-1], u.shape))
+    b1 = np.zeros(np.broadcast_shapes(c.shape[1:], u.shape))
     b2 = np.zeros_like(b1)
     d1 = np.zeros_like(b1)
     d2 = np.zeros_like(b1)
     two_u = 2.0 * u
-    for k in range(c.shape[-1] - 1, 0, -1):
-        d0 = 2.0 * b1 + two_u * d1 - d2
-        b0 = two_u * b1 - b2 + c[..., k]
-        b2, b1 = b1, b0
-        d2, d1 = d1, d0
-    return u * b1 - b2 + c[..., 0], b1 + u * d1 - d2
+    for k in range(c.shape[0] - 1, 0, -1):
+        d2 = 2.0 * b1 + two_u * d1 - d2          # new d1
+        b2 = two_u * b1 - b2 + c[k]               # new b1
+        b1, b2 = b2, b1
+        d1, d2 = d2, d1
+    return u * b1 - b2 + c[0], b1 + u * d1 - d2
