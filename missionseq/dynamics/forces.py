@@ -7,7 +7,7 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from missionseq.dynamics.constants import BodyConstants, body_constants
+from missionseq.ephem.constants import BodyConstants, body_constants
 from missionseq.dynamics.thrust import ThrustSpec
 from missionseq.kernels import rhs as _rhs
 
@@ -35,7 +35,8 @@ class ForceModelSpec:
     point_masses : tuple of str
         Third bodies (GMAT PointMasses) other than the central body, with indirect terms.
     constants : dict
-        Per-body :class:`BodyConstants` overriding GMAT's defaults.
+        Per-body :class:`missionseq.ephem.constants.BodyConstants` overriding GMAT's defaults
+        (:data:`missionseq.ephem.constants.GMAT_BODY_CONSTANTS`).
     impact_check : bool
         Stop with an impact error when a spacecraft is inside the central body or a point mass.
     error_control : str
@@ -58,13 +59,16 @@ class ForceModelSpec:
             object.__setattr__(self, "point_masses",
                                tuple(b for b in self.point_masses if b != self.central_body))
 
+    def _constants(self, body: str) -> BodyConstants:
+        return self.constants[body] if body in self.constants else body_constants(body)
+
     def mu(self, body: str) -> float:
-        """GM of ``body``, km^3/s^2."""
-        return body_constants(body, self.constants).mu
+        """GM of ``body``, km^3/s^2 (GMAT's default unless overridden in :attr:`constants`)."""
+        return self._constants(body).mu
 
     def radius(self, body: str) -> float:
-        """Equatorial radius of ``body``, km."""
-        return body_constants(body, self.constants).radius
+        """Equatorial radius of ``body``, km (GMAT's default unless overridden)."""
+        return self._constants(body).equatorial_radius
 
     @property
     def bodies(self) -> tuple[str, ...]:

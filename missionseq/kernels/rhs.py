@@ -35,7 +35,7 @@ import math
 import numpy as np
 from numba import njit
 
-from missionseq.kernels._chebeval import cheb_posvel
+from missionseq.kernels.chebyshev import cheb_posvel
 
 # thruster table columns
 T_SC = 0  #: spacecraft index

@@ -5,6 +5,7 @@ import pytest
 from conftest import MOONLIKE, circular_body
 from scipy.integrate import solve_ivp
 
+from missionseq.ephem.constants import BodyConstants
 from missionseq.propagation import (ForceModelSpec, IntegratorSpec, MassDepletedError, Propagator,
                                     PropagatorSpec, ThrustSpec)
 
@@ -68,8 +69,7 @@ def test_vnb_burn_with_mass_flow_against_scipy_and_backward(moon_table):
 
 def test_rocket_equation_free_space():
     # mu tiny: a free-space burn along a fixed inertial direction
-    fm = ForceModelSpec("Earth", constants={"Earth": __import__("missionseq.dynamics.constants",
-                                                                 fromlist=["BodyConstants"]).BodyConstants(1e-12, 1.0)})
+    fm = ForceModelSpec("Earth", constants={"Earth": BodyConstants("Earth", 1e-12, 1.0, 0.0)})
     p = Propagator(PropagatorSpec(IntegratorSpec("RungeKutta89"), fm))
     th = ThrustSpec((0.0, 0.6, 0.8), "MJ2000Eq", thrust_n=20.0, isp_s=220.0, decrement_mass=True, g=9.80665)
     m0 = 100.0
