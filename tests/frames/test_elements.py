@@ -92,7 +92,7 @@ def _rel(a, b):
 @settings(max_examples=200, deadline=None)
 @given(
     sma=st.floats(6600, 500000),
-    ecc=st.floats(0.0, 0.95),
+    ecc=st.one_of(st.just(0.0), st.floats(1e-9, 0.95)),
     inc=st.floats(0.0, 180.0),
     raan=st.floats(0.0, 359.999),
     aop=st.floats(0.0, 359.999),
@@ -124,6 +124,16 @@ def test_roundtrip_state_hyperbolic(rp, ecc, inc, raan, aop, frac):
     s2 = keplerian_to_cartesian(k.SMA, k.ECC, k.INC, k.RAAN, k.AOP, k.TA, MU_E)
     assert _rel(s2[:3], s[:3]) < 1e-11
     assert _rel(s2[3:], s[3:]) < 1e-11
+
+
+def test_below_gmat_circular_threshold_periapsis_is_dropped():
+    # 0 < ECC < 1e-11 counts as circular (GMAT): AOP is reported 0 and the periapsis direction is
+    # lost, so the state comes back only to O(ECC), not to round-off
+    s = keplerian_to_cartesian(6600.0, 2.8e-12, 0.0, 0.0, 50.0, 0.0, MU_E)
+    k = cartesian_to_keplerian(s, MU_E)
+    assert k.AOP == 0.0 and k.TA == pytest.approx(50.0, abs=1e-9)
+    s2 = keplerian_to_cartesian(k.SMA, k.ECC, k.INC, k.RAAN, k.AOP, k.TA, MU_E)
+    assert _rel(s2, s) < 1e-10
 
 
 def test_roundtrip_elements_well_conditioned_batch():
