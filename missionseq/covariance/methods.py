@@ -248,7 +248,7 @@ def monte_carlo(
         run can be resumed or extended to more samples with the same values.
     ddof : int
         Covariance divisor ``N - ddof``. Default 1 (unbiased); the paper's eq. 13 uses ``N``
-        (``ddof=0``), 5 % smaller variances at ``N = 10``, negligible at thousands.
+        (``ddof=0``): 10 % smaller variances (5 % smaller sigma) at ``N = 10``, negligible at thousands.
     bootstrap : bool
         Also compute percentile-bootstrap intervals (``ci95_bootstrap``).
 
