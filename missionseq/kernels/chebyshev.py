@@ -33,6 +33,30 @@ def _segment(nseg: int, t0: float, seg_len: float, t: float):
     return i, 2.0 * local / seg_len - 1.0
 
 
+@njit(cache=True, inline="always")
+def _clenshaw3(c, u, deriv):
+    """Clenshaw sums of the three rows of ``c[3, n]`` at ``u``, and d/du when ``deriv``."""
+    two_u = 2.0 * u
+    bx1 = by1 = bz1 = 0.0
+    bx2 = by2 = bz2 = 0.0
+    dx1 = dy1 = dz1 = 0.0
+    dx2 = dy2 = dz2 = 0.0
+    for k in range(c.shape[1] - 1, 0, -1):
+        if deriv:
+            dx0 = 2.0 * bx1 + two_u * dx1 - dx2
+            dy0 = 2.0 * by1 + two_u * dy1 - dy2
+            dz0 = 2.0 * bz1 + two_u * dz1 - dz2
+            dx2, dy2, dz2 = dx1, dy1, dz1
+            dx1, dy1, dz1 = dx0, dy0, dz0
+        bx0 = two_u * bx1 - bx2 + c[0, k]
+        by0 = two_u * by1 - by2 + c[1, k]
+        bz0 = two_u * bz1 - bz2 + c[2, k]
+        bx2, by2, bz2 = bx1, by1, bz1
+        bx1, by1, bz1 = bx0, by0, bz0
+    return (u * bx1 - bx2 + c[0, 0], u * by1 - by2 + c[1, 0], u * bz1 - bz2 + c[2, 0],
+            bx1 + u * dx1 - dx2, by1 + u * dy1 - dy2, bz1 + u * dz1 - dz2)
+
+
 @njit(cache=True)
 def cheb_posvel(coef_b, t0, seg_len, t, out_r, out_v):
     """Position [km] and velocity [km/s] of one body at TDB ``t`` [s past J2000].
@@ -48,52 +72,25 @@ def cheb_posvel(coef_b, t0, seg_len, t, out_r, out_v):
     out_r, out_v : float64[3]
         Written in place.
     """
-    n = coef_b.shape[2]
     i, u = _segment(coef_b.shape[0], t0, seg_len, t)
-    c = coef_b[i]
-    two_u = 2.0 * u
-    bx1 = by1 = bz1 = 0.0
-    bx2 = by2 = bz2 = 0.0
-    dx1 = dy1 = dz1 = 0.0
-    dx2 = dy2 = dz2 = 0.0
-    for k in range(n - 1, 0, -1):
-        dx0 = 2.0 * bx1 + two_u * dx1 - dx2
-        dy0 = 2.0 * by1 + two_u * dy1 - dy2
-        dz0 = 2.0 * bz1 + two_u * dz1 - dz2
-        bx0 = two_u * bx1 - bx2 + c[0, k]
-        by0 = two_u * by1 - by2 + c[1, k]
-        bz0 = two_u * bz1 - bz2 + c[2, k]
-        bx2, by2, bz2 = bx1, by1, bz1
-        bx1, by1, bz1 = bx0, by0, bz0
-        dx2, dy2, dz2 = dx1, dy1, dz1
-        dx1, dy1, dz1 = dx0, dy0, dz0
-    out_r[0] = u * bx1 - bx2 + c[0, 0]
-    out_r[1] = u * by1 - by2 + c[1, 0]
-    out_r[2] = u * bz1 - bz2 + c[2, 0]
+    x, y, z, dx, dy, dz = _clenshaw3(coef_b[i], u, True)
     scale = 2.0 / seg_len
-    out_v[0] = (bx1 + u * dx1 - dx2) * scale
-    out_v[1] = (by1 + u * dy1 - dy2) * scale
-    out_v[2] = (bz1 + u * dz1 - dz2) * scale
+    out_r[0] = x
+    out_r[1] = y
+    out_r[2] = z
+    out_v[0] = dx * scale
+    out_v[1] = dy * scale
+    out_v[2] = dz * scale
 
 
 @njit(cache=True)
 def cheb_pos(coef_b, t0, seg_len, t, out_r):
     """Position only [km] of one body at TDB ``t`` (see :func:`cheb_posvel`)."""
-    n = coef_b.shape[2]
     i, u = _segment(coef_b.shape[0], t0, seg_len, t)
-    c = coef_b[i]
-    two_u = 2.0 * u
-    bx1 = by1 = bz1 = 0.0
-    bx2 = by2 = bz2 = 0.0
-    for k in range(n - 1, 0, -1):
-        bx0 = two_u * bx1 - bx2 + c[0, k]
-        by0 = two_u * by1 - by2 + c[1, k]
-        bz0 = two_u * bz1 - bz2 + c[2, k]
-        bx2, by2, bz2 = bx1, by1, bz1
-        bx1, by1, bz1 = bx0, by0, bz0
-    out_r[0] = u * bx1 - bx2 + c[0, 0]
-    out_r[1] = u * by1 - by2 + c[1, 0]
-    out_r[2] = u * bz1 - bz2 + c[2, 0]
+    x, y, z, _, _, _ = _clenshaw3(coef_b[i], u, False)
+    out_r[0] = x
+    out_r[1] = y
+    out_r[2] = z
 
 
 @njit(cache=True)
