@@ -89,7 +89,7 @@ def collect(checked: CheckedScript) -> Resources:
 
 def body_constants(res: Resources) -> dict[str, dict[str, float]]:
     """μ and radius per body: GMAT's defaults, overridden by ``Earth.Mu = ...`` in the script."""
-    from missionseq.dynamics.constants import GMAT_BODIES
+    from missionseq.frames.bodies import GMAT_BODIES
 
     out: dict[str, dict[str, float]] = {}
     for body in S.CELESTIAL_BODIES:

@@ -30,6 +30,7 @@ class SolverPass:
     solver: str
     values: dict[object, float]  # Vary node -> value to use in this pass
     achieved: dict[object, float] = field(default_factory=dict)  # Achieve node -> achieved value
+    desired: dict[object, float] = field(default_factory=dict)  # Achieve node -> goal value, read there
     objective: float | None = None
     constraints: dict[object, float] = field(default_factory=dict)  # NonlinearConstraint node -> lhs - rhs
 
@@ -123,6 +124,7 @@ class Executor:
         p = self._current_pass(s.solver)
         if p is not None:
             p.achieved[s] = self.scalar(s.goal, "Achieve's goal")
+            p.desired[s] = self.scalar(s.value, "Achieve's value")
 
     def _minimize(self, s: A.Minimize) -> None:
         p = self._current_pass(s.solver)

@@ -162,6 +162,8 @@ class OutputManager:
                                            degree=int(v["InterpolationOrder"]))])
 
     def _draw_plots(self) -> None:
+        if not self._xy and not self._orbit:
+            return  # no plots: do not import matplotlib (about 2 s)
         from missionseq.io.plots import draw_orbit_view, draw_xy_plot
 
         for p, (xs, ys) in self._xy.items():

@@ -54,14 +54,15 @@ class PropagationService:
         return s
 
     def _build_setup(self, prop_name: str) -> _PropSetup:
-        from missionseq.dynamics.constants import BodyConstants
+        from missionseq.ephem.constants import BodyConstants
         from missionseq.dynamics.forces import ForceModelSpec
         from missionseq.propagation.spec import IntegratorSpec, PropagatorSpec
 
         res = self.ex.res
         pv = res.values[prop_name]
         fm_name = pv.get("FM")
-        consts = {b: BodyConstants(c["mu"], c["radius"]) for b, c in self.ex.frames.constants.items()}
+        consts = {b: BodyConstants(b, c["mu"], c["radius"], c.get("flattening", 0.0))
+                  for b, c in self.ex.frames.constants.items()}
         if fm_name:
             fv = res.values[fm_name]
             central = str(fv.get("CentralBody") or "Earth")

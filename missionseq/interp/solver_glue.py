@@ -1,14 +1,27 @@
 """``Target`` and ``Optimize`` blocks on the generic solvers of :mod:`missionseq.solvers`.
 
-Each solver pass re-runs the block body from a snapshot of the spacecraft (variables are not
-restored, as in GMAT) with the varied values set by the ``Vary`` commands where they stand. During
-the iterations subscribers do not write; after the solve the body runs once more with the final
-values, so reports and plots show the converged pass.
+Each solver pass re-runs the block body from a snapshot of the spacecraft (variables and resource
+fields are not restored, as in GMAT, which restores only spacecraft and formations) with the varied
+values set by the ``Vary`` commands where they stand. During the iterations subscribers do not
+write; after the solve the body runs once more with the final values, so reports and plots show
+that pass and the mission continues from its end state.
+
+Block options (GMAT's ``SolverBranchCommand``):
+
+* ``SolveMode = Solve`` (default) iterates; ``RunInitialGuess`` runs the body once with the initial
+  guesses; ``RunCorrected`` runs it once with the last solution of this block in this run (the
+  initial guesses if it has not been solved yet).
+* ``ExitMode = DiscardAndContinue`` (default): every execution of the block starts from the Vary
+  initial guesses. ``SaveAndContinue``: a later execution of the same block (in a loop) starts from
+  the previous solution. ``Stop``: the mission ends after the block (run status ``stopped``).
+
+Each execution appends one entry to the run's ``solvers`` list (``run.json``).
 """
 from __future__ import annotations
 
 import math
 import time
+from typing import Callable
 
 import numpy as np
 
@@ -16,10 +29,12 @@ from missionseq.interp.executor import SolverPass, StopMission
 from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import RunError
 
-#: GMAT's defaults for a scripted Vary without options (Vary.cpp): perturbation 1e-4 is the GUI
-#: default that the user guide documents; we use the documented one.
+#: Values of omitted Vary options. GMAT's help documents Perturbation 1e-4 (the GUI default; a
+#: scripted Vary in GMAT's code starts at 1e-3) and no bounds or step limit.
 VARY_DEFAULTS = {"Perturbation": 1e-4, "Lower": -math.inf, "Upper": math.inf, "MaxStep": math.inf,
                  "AdditiveScaleFactor": 0.0, "MultiplicativeScaleFactor": 1.0}
+#: GMAT's Achieve default tolerance.
+ACHIEVE_TOLERANCE = 0.1
 
 
 def _collect(body, kinds) -> list:
@@ -35,10 +50,11 @@ def _collect(body, kinds) -> list:
     return out
 
 
-def _option(ex, options, name, default):
+def _option(ex, options, name: str, default: float) -> float:
+    """A numeric ``{Name = value}`` option of a command (values may be expressions or Variables)."""
     for o in options:
         if o.name == name:
-            return ex.scalar(o.value, f"{name}") if not isinstance(o.value, A.Name) else o.value.dotted
+            return ex.scalar(o.value, name)
     return default
 
 
@@ -49,21 +65,18 @@ def _block_option(s: A.SolverBlock, name: str, default: str) -> str:
     return default
 
 
-def run_solver_block(ex, s: A.SolverBlock) -> None:
-    """Execute one ``Target``/``Optimize`` block."""
-    from missionseq.solvers import SolverError, VarySpec
+def _memory(ex) -> dict:
+    """Last solution of each (block, Vary) in this run (for SaveAndContinue and RunCorrected)."""
+    return ex.ctx.__dict__.setdefault("_saved_solutions", {})
 
-    world = ex.world
-    solve_mode = _block_option(s, "SolveMode", "Solve")
-    exit_mode = _block_option(s, "ExitMode", "DiscardAndContinue")
-    varies = [v for v in _collect(s.body, (A.Vary,)) if v.solver == s.solver]
-    memory = ex.ctx.__dict__.setdefault("_saved_solutions", {})
-    start = world.snapshot()
 
-    # initial guesses: as the Vary commands would set them, evaluated now
+def _specs(ex, s: A.SolverBlock, varies: list, start_from_memory: bool) -> list:
+    from missionseq.solvers import VarySpec
+
+    memory = _memory(ex)
     specs = []
     for v in varies:
-        if exit_mode == "SaveAndContinue" and (s, v) in memory:
+        if start_from_memory and (s, v) in memory:
             x0 = memory[(s, v)]
         elif v.initial is not None:
             x0 = ex.scalar(v.initial, "Vary's initial value")
@@ -74,6 +87,40 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
                               upper=opts["Upper"], max_step=opts["MaxStep"],
                               additive_scale=opts["AdditiveScaleFactor"],
                               multiplicative_scale=opts["MultiplicativeScaleFactor"]))
+    return specs
+
+
+def _check_specs(specs: list, varies: list) -> None:
+    """Reject bad Vary settings with the Vary's position (the solver would only name the variable)."""
+    from missionseq.solvers import SolverError
+    from missionseq.solvers.variables import scale_variables
+
+    for sp, v in zip(specs, varies):
+        try:
+            scale_variables([sp])
+        except SolverError as exc:
+            raise RunError("R405", f"Vary: {exc.message}", v.span) from exc
+    seen: dict[str, object] = {}
+    for sp, v in zip(specs, varies):
+        if sp.name in seen:
+            raise RunError("R405", f"{sp.name} is varied twice by the same solver (first at {seen[sp.name]})",
+                           v.span)
+        seen[sp.name] = v.span
+
+
+def run_solver_block(ex, s: A.SolverBlock) -> None:
+    """Execute one ``Target``/``Optimize`` block (see the module docstring for the semantics)."""
+    from missionseq.solvers import SolverError
+
+    world = ex.world
+    solve_mode = _block_option(s, "SolveMode", "Solve")
+    exit_mode = _block_option(s, "ExitMode", "DiscardAndContinue")
+    varies = [v for v in _collect(s.body, (A.Vary,)) if v.solver == s.solver]
+    memory = _memory(ex)
+    start = world.snapshot()
+    from_memory = exit_mode == "SaveAndContinue" or solve_mode == "RunCorrected"
+    specs = _specs(ex, s, varies, from_memory)
+    _check_specs(specs, varies)
     x0 = np.array([sp.x0 for sp in specs])
 
     def run_pass(x: np.ndarray, silent: bool) -> SolverPass:
@@ -90,13 +137,18 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         return p
 
     t_start = time.perf_counter()
-    if solve_mode == "RunInitialGuess":
-        run_pass(x0, silent=False)
-        ex.ctx.solver_results.append({"label": s.label or s.solver, "solver": s.solver, "kind": s.kind,
-                                      "algorithm": "RunInitialGuess", "converged": None, "status": "not_solved",
-                                      "iterations": 0, "function_evaluations": 1,
-                                      "variables": {sp.name: float(x) for sp, x in zip(specs, x0)},
-                                      "wall_s": time.perf_counter() - t_start})
+    base = {"label": s.label or s.solver, "solver": s.solver, "kind": s.kind, "solve_mode": solve_mode,
+            "exit_mode": exit_mode}
+    if solve_mode in ("RunInitialGuess", "RunCorrected"):
+        final = run_pass(x0, silent=False)
+        goals = _target_goals(ex, s) if s.kind == "Target" else _optimize_goals(ex, s)
+        entry = {**base, "algorithm": solve_mode, "converged": None, "status": "not_solved",
+                 "message": f"SolveMode = {solve_mode}: the body ran once, without solving",
+                 "iterations": 0, "function_evaluations": 1,
+                 "variables": {sp.name: float(x) for sp, x in zip(specs, x0)},
+                 "goals": goals(final), "wall_s": time.perf_counter() - t_start, "history": []}
+        ex.ctx.solver_results.append(entry)
+        _finish(ex, s, exit_mode)
         return
     try:
         if s.kind == "Target":
@@ -104,49 +156,90 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         else:
             result, goals = _optimize(ex, s, specs, run_pass)
     except SolverError as exc:
-        raise RunError("R401", f"{s.kind} {s.solver}: {exc}", s.span) from exc
+        raise RunError("R401", f"{s.kind} {s.solver}: {exc.message}", _span_for(exc, s, varies, specs)) from exc
     # the final pass, with outputs
     final = run_pass(np.asarray(result.x), silent=False)
     for v, xi in zip(varies, result.x):
         memory[(s, v)] = float(xi)
     entry = {
-        "label": s.label or s.solver, "solver": s.solver, "kind": s.kind, "algorithm": result.algorithm,
-        "converged": bool(result.success), "status": str(result.status.value if hasattr(result.status, "value")
-                                                       else result.status),
+        **base, "algorithm": result.algorithm, "derivative_method": result.derivative_method,
+        "converged": bool(result.success), "status": str(getattr(result.status, "value", result.status)),
         "message": result.message, "iterations": int(result.nit), "function_evaluations": int(result.nfev),
         "variables": {sp.name: float(x) for sp, x in zip(specs, result.x)},
+        "initial_guess": {sp.name: float(x) for sp, x in zip(specs, x0)},
         "goals": goals(final), "wall_s": time.perf_counter() - t_start,
         "history": [_history(rec) for rec in result.history],
+        "warnings": list(result.warnings),
     }
     ex.ctx.solver_results.append(entry)
     _solver_report(ex, s, entry)
     if not result.success:
-        ex.ctx.warnings.append(f"{s.span}: warning[W401]: {s.kind} {s.solver} did not converge: {result.message}")
+        ex.ctx.warnings.append(f"{s.span}: warning[W401]: {s.kind} {entry['label']} did not converge "
+                               f"({entry['status']}): {result.message}")
+    _finish(ex, s, exit_mode)
+
+
+def _finish(ex, s: A.SolverBlock, exit_mode: str) -> None:
     if exit_mode == "Stop":
+        ex.ctx.warnings.append(f"{s.span}: warning[W402]: {s.kind} {s.label or s.solver} has ExitMode = Stop: "
+                               "the rest of the mission sequence is not run")
         raise StopMission()
+
+
+def _span_for(exc, s: A.SolverBlock, varies: list, specs: list):
+    """The position of the Vary (or the block) a SolverError is about."""
+    for sp, v in zip(specs, varies):
+        if exc.name == sp.name:
+            return v.span
+    return s.span
 
 
 def _history(rec) -> dict:
     d = {"iteration": int(rec.iteration), "x": [float(v) for v in rec.x]}
-    for k in ("residual", "constraints", "errors"):
+    for k in ("residual", "constraints", "errors", "step"):
         val = getattr(rec, k, None)
-        if val is not None:
+        if val is not None and np.size(val):
             d[k] = [float(v) for v in np.ravel(val)]
     if getattr(rec, "objective", None) is not None:
         d["objective"] = float(rec.objective)
     return d
 
 
+def _unique(names: list[str]) -> list[str]:
+    """Names made unique by a ``#2``, ``#3`` suffix on repeats (two Achieves on the same parameter)."""
+    out, count = [], {}
+    for n in names:
+        count[n] = count.get(n, 0) + 1
+        out.append(n if count[n] == 1 else f"{n}#{count[n]}")
+    return out
+
+
+def _achieves(s: A.SolverBlock) -> list:
+    return [a for a in _collect(s.body, (A.Achieve,)) if a.solver == s.solver]
+
+
+def _target_goals(ex, s) -> Callable[[SolverPass], dict]:
+    achieves = _achieves(s)
+    names = _unique([_label(a.goal) for a in achieves])
+    tolerances = [float(_option(ex, a.options, "Tolerance", ACHIEVE_TOLERANCE)) for a in achieves]
+
+    def goals(final: SolverPass) -> dict:
+        return {n: {"desired": final.desired.get(a, float("nan")), "achieved": final.achieved.get(a, float("nan")),
+                    "tolerance": t} for n, a, t in zip(names, achieves, tolerances)}
+    return goals
+
+
 def _target(ex, s, specs, run_pass):
     from missionseq.solvers import solve
 
     dc = ex.res.values[s.solver]
-    achieves = [a for a in _collect(s.body, (A.Achieve,)) if a.solver == s.solver]
+    achieves = _achieves(s)
     if not achieves:
         raise RunError("R402", f"Target {s.solver} has no Achieve command", s.span)
-
-    def desired(a):
-        return ex.scalar(a.value, "Achieve's value")
+    tolerances = np.array([float(_option(ex, a.options, "Tolerance", ACHIEVE_TOLERANCE)) for a in achieves])
+    for a, t in zip(achieves, tolerances):
+        if not t > 0.0:
+            raise RunError("R405", f"Achieve Tolerance must be > 0 (got {t:g})", a.span)
 
     def residual(x):
         p = run_pass(x, silent=True)
@@ -154,51 +247,63 @@ def _target(ex, s, specs, run_pass):
         if missing:
             raise RunError("R403", "this Achieve was not reached in a solver pass (is it inside an If?)",
                            missing[0].span)
-        return np.array([p.achieved[a] - desired(a) for a in achieves])
+        return np.array([p.achieved[a] - p.desired[a] for a in achieves])
 
-    tolerances = np.array([float(_option(ex, a.options, "Tolerance", 0.1)) for a in achieves])
-    result = solve(residual, specs, tolerances, goal_names=[_label(a.goal) for a in achieves],
+    result = solve(residual, specs, tolerances, goal_names=_unique([_label(a.goal) for a in achieves]),
                    algorithm=str(dc["Algorithm"]), derivative_method=str(dc["DerivativeMethod"]),
                    max_iterations=int(dc["MaximumIterations"]))
+    return result, _target_goals(ex, s)
 
-    def goals(final):
-        return {_label(a.goal): {"desired": desired(a), "achieved": final.achieved.get(a, float("nan")),
-                                 "tolerance": float(t)} for a, t in zip(achieves, tolerances)}
-    return result, goals
+
+def _constraints(s: A.SolverBlock) -> list:
+    return [c for c in _collect(s.body, (A.NonlinearConstraint,)) if c.solver == s.solver]
+
+
+def _optimize_goals(ex, s) -> Callable[[SolverPass], dict]:
+    constraints = _constraints(s)
+    names = _unique([f"{_label(c.lhs)} {c.op} {_label(c.rhs)}" for c in constraints])
+
+    def goals(final: SolverPass) -> dict:
+        out = {"objective": final.objective}
+        for n, c in zip(names, constraints):
+            out[n] = final.constraints.get(c, float("nan"))  # lhs - rhs
+        return out
+    return goals
 
 
 def _optimize(ex, s, specs, run_pass):
     from missionseq.solvers import derivative_method_for, ipopt_options_for, optimize
 
     otype = ex.res.type_of(s.solver)
-    fields = {k: v for k, v in ex.res.values[s.solver].items() if v is not None}
     assigned = set(ex.res.spans[s.solver])
-    options, warnings = ipopt_options_for(otype, {k: v for k, v in fields.items() if k in assigned})
+    fields = {k: v for k, v in ex.res.values[s.solver].items() if v is not None and k in assigned}
+    options, warnings = ipopt_options_for(otype, fields)
     for w in warnings:
         ex.ctx.warnings.append(f"{s.span}: warning[W204]: {w}")
-    constraints = [c for c in _collect(s.body, (A.NonlinearConstraint,)) if c.solver == s.solver]
-    kinds = [c.op for c in constraints]
+    constraints = _constraints(s)
+    has_objective = bool([m for m in _collect(s.body, (A.Minimize,)) if m.solver == s.solver])
 
     def evaluate(x):
         p = run_pass(x, silent=True)
-        if p.objective is None:
+        if p.objective is None and has_objective:
             raise RunError("R404", f"Optimize {s.solver}: the pass reached no Minimize command", s.span)
-        return p.objective, np.array([p.constraints.get(c, np.nan) for c in constraints])
+        missing = [c for c in constraints if c not in p.constraints]
+        if missing:
+            raise RunError("R403", "this NonlinearConstraint was not reached in a solver pass (is it inside an If?)",
+                           missing[0].span)
+        return (p.objective if has_objective else 0.0), np.array([p.constraints[c] for c in constraints])
 
-    result = optimize(evaluate, specs, kinds, np.zeros(len(constraints)),
-                      constraint_names=[_label(c.lhs) for c in constraints],
+    result = optimize(evaluate, specs, [c.op for c in constraints], np.zeros(len(constraints)),
+                      constraint_names=_unique([_label(c.lhs) for c in constraints]),
                       derivative_method=derivative_method_for(otype, fields), options=options)
-
-    def goals(final):
-        out = {"objective": final.objective}
-        for c in constraints:
-            out[f"{_label(c.lhs)} {c.op} {_label(c.rhs)}"] = final.constraints.get(c, float("nan"))
-        return out
-    return result, goals
+    return result, _optimize_goals(ex, s)
 
 
 def _solver_report(ex, s, entry) -> None:
-    """Per-iteration lines in the solver's ReportFile, if it names one (GMAT's solver report)."""
+    """Per-iteration lines in the solver's ReportFile, if it names one (GMAT's solver report).
+
+    The file is rewritten by the first solve of the run that uses it and appended to afterwards.
+    """
     name = ex.res.values[s.solver].get("ReportFile")
     if not name:
         return
@@ -213,10 +318,12 @@ def _solver_report(ex, s, entry) -> None:
     for h in entry["history"]:
         vals = "  ".join(f"{n} = {x:.16g}" for n, x in zip(names, h["x"]))
         res = h.get("residual") or h.get("constraints") or []
-        lines.append(f"  iteration {h['iteration']}: {vals}  errors = {[f'{r:.6g}' for r in res]}")
-    with open(path, "a", encoding="utf-8") as fh:
+        obj = f"  objective = {h['objective']:.16g}" if "objective" in h else ""
+        lines.append(f"  iteration {h['iteration']}: {vals}{obj}  values = {[f'{r:.6g}' for r in res]}")
+    first = path.as_posix() not in ex.ctx.outputs
+    with open(path, "w" if first else "a", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")
-    if path.as_posix() not in ex.ctx.outputs:
+    if first:
         ex.ctx.outputs.append(path.as_posix())
 
 
