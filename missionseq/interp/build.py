@@ -89,7 +89,7 @@ def collect(checked: CheckedScript) -> Resources:
 
 def body_constants(res: Resources) -> dict[str, dict[str, float]]:
     """μ and radius per body: GMAT's defaults, overridden by ``Earth.Mu = ...`` in the script."""
-    from missionseq.frames.bodies import GMAT_BODIES
+    from missionseq.ephem.constants import GMAT_BODY_CONSTANTS as GMAT_BODIES
 
     out: dict[str, dict[str, float]] = {}
     for body in S.CELESTIAL_BODIES:
@@ -97,7 +97,7 @@ def body_constants(res: Resources) -> dict[str, dict[str, float]]:
         vals = res.values.get(body, {})
         out[body] = {
             "mu": float(vals.get("Mu", base.mu)),
-            "radius": float(vals.get("EquatorialRadius", base.radius)),
+            "radius": float(vals.get("EquatorialRadius", base.equatorial_radius)),
             "flattening": float(vals.get("Flattening", GMAT_FLATTENING.get(body, 0.0))),
         }
     return out

@@ -156,7 +156,7 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         else:
             result, goals = _optimize(ex, s, specs, run_pass)
     except SolverError as exc:
-        raise RunError("R401", f"{s.kind} {s.solver}: {exc.message}", _span_for(exc, s, varies, specs)) from exc
+        raise RunError("R401", f"{s.kind} {s.solver}: {exc.message}", _span_for(exc, s, varies, specs, ex)) from exc
     # the final pass, with outputs
     final = run_pass(np.asarray(result.x), silent=False)
     for v, xi in zip(varies, result.x):
@@ -186,11 +186,13 @@ def _finish(ex, s: A.SolverBlock, exit_mode: str) -> None:
         raise StopMission()
 
 
-def _span_for(exc, s: A.SolverBlock, varies: list, specs: list):
-    """The position of the Vary (or the block) a SolverError is about."""
+def _span_for(exc, s: A.SolverBlock, varies: list, specs: list, ex=None):
+    """The position of the Vary, solver field (an IPOPT option) or block a SolverError is about."""
     for sp, v in zip(specs, varies):
         if exc.name == sp.name:
             return v.span
+    if ex is not None and exc.name and exc.name in ex.res.spans.get(s.solver, {}):
+        return ex.res.span(s.solver, exc.name)
     return s.span
 
 
@@ -273,10 +275,16 @@ def _optimize_goals(ex, s) -> Callable[[SolverPass], dict]:
 
 def _optimize(ex, s, specs, run_pass):
     from missionseq.solvers import derivative_method_for, ipopt_options_for, optimize
+    from missionseq.solvers.gmat_optimizers import NO_EQUIVALENT
 
     otype = ex.res.type_of(s.solver)
-    assigned = set(ex.res.spans[s.solver])
+    assigned = set(ex.res.spans.get(s.solver, {}))
     fields = {k: v for k, v in ex.res.values[s.solver].items() if v is not None and k in assigned}
+    if otype == "IpoptOptimizer":  # GMAT fields of the resource that IPOPT has no option for
+        for k in [k for k in fields if k in NO_EQUIVALENT]:
+            ex.ctx.warnings.append(f"{ex.res.span(s.solver, k)}: warning[W204]: {otype}.{k} is ignored on "
+                                   f"IPOPT: {NO_EQUIVALENT[k]}")
+            del fields[k]
     options, warnings = ipopt_options_for(otype, fields)
     for w in warnings:
         ex.ctx.warnings.append(f"{s.span}: warning[W204]: {w}")

@@ -273,3 +273,17 @@ def test_initial_value_outside_bounds_is_a_positioned_run_error(tmp_path):
     assert err.code == "R405" and (err.span.line, err.span.col) == (11, 4)
     assert "TOI.Element1" in err.message and "outside its bounds" in err.message
     assert err.results["status"] == "failed" and err.results["error"]["where"].endswith(":11:4")
+
+
+def test_ipopt_fields_without_an_option_warn_and_bad_options_point_at_the_field(tmp_path):
+    results = run_script(EXAMPLES / "optimize_closed_form.mission", tmp_path / "a", {
+        "NLP.MaximumIterations = 100;": "NLP.MaximumIterations = 100;\nNLP.MaximumFunctionEvals = 500;\n"
+                                        "NLP.mu_strategy = adaptive;",
+    })
+    assert only_solver(results)["converged"] is True
+    assert any("W204" in w and "MaximumFunctionEvals" in w for w in results["warnings"])
+    with pytest.raises(RunError) as info:
+        run_script(EXAMPLES / "optimize_closed_form.mission", tmp_path / "b", {
+            "NLP.MaximumIterations = 100;": "NLP.MaximumIterations = 100;\nNLP.mu_strategy = adaptve;"})
+    assert info.value.code == "R401" and "mu_strategy" in info.value.message
+    assert (info.value.span.line, info.value.span.col) == (14, 1)
