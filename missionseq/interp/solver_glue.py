@@ -50,7 +50,7 @@ def _collect(body, kinds) -> list:
     return out
 
 
-def _option(ex, options, name: str, default: float) -> float:
+def _option(ex, options, name: str, default: float | None) -> float | None:
     """A numeric ``{Name = value}`` option of a command (values may be expressions or Variables)."""
     for o in options:
         if o.name == name:
@@ -171,6 +171,9 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         "history": [_history(rec) for rec in result.history],
         "warnings": list(result.warnings),
     }
+    if s.kind == "Optimize":
+        entry["ipopt_options"] = {k: (v if isinstance(v, (int, float, str)) else str(v))
+                                  for k, v in dict(result.options).items()}
     ex.ctx.solver_results.append(entry)
     _solver_report(ex, s, entry)
     if not result.success:
@@ -261,14 +264,34 @@ def _constraints(s: A.SolverBlock) -> list:
     return [c for c in _collect(s.body, (A.NonlinearConstraint,)) if c.solver == s.solver]
 
 
+def _constraint_tolerances(ex, constraints: list) -> list:
+    """Each NonlinearConstraint's ``{Tolerance = ...}`` (None when not given)."""
+    out = []
+    for c in constraints:
+        tol = _option(ex, c.options, "Tolerance", None)
+        if tol is not None and not tol > 0.0:
+            raise RunError("R405", f"NonlinearConstraint Tolerance must be > 0 (got {tol:g})", c.span)
+        out.append(tol)
+    return out
+
+
+def _violation(op: str, d: float) -> float:
+    """How far ``lhs - rhs = d`` is from satisfying ``lhs <op> rhs`` (>= 0)."""
+    return abs(d) if op == "=" else max(d, 0.0) if op == "<=" else max(-d, 0.0)
+
+
 def _optimize_goals(ex, s) -> Callable[[SolverPass], dict]:
     constraints = _constraints(s)
     names = _unique([f"{_label(c.lhs)} {c.op} {_label(c.rhs)}" for c in constraints])
+    tolerances = _constraint_tolerances(ex, constraints)
 
     def goals(final: SolverPass) -> dict:
-        out = {"objective": final.objective}
-        for n, c in zip(names, constraints):
-            out[n] = final.constraints.get(c, float("nan"))  # lhs - rhs
+        out: dict = {"objective": final.objective}
+        for n, c, tol in zip(names, constraints, tolerances):
+            d = final.constraints.get(c, float("nan"))
+            out[n] = {"difference": d, "violation": _violation(c.op, d)}  # difference = lhs - rhs
+            if tol is not None:
+                out[n]["tolerance"] = tol
         return out
     return goals
 
@@ -289,6 +312,9 @@ def _optimize(ex, s, specs, run_pass):
     for w in warnings:
         ex.ctx.warnings.append(f"{s.span}: warning[W204]: {w}")
     constraints = _constraints(s)
+    given = [t for t in _constraint_tolerances(ex, constraints) if t is not None]
+    if given:  # GMAT: a constraint's Tolerance overrides FeasibilityTolerance; IPOPT has one
+        options["constr_viol_tol"] = min(given)
     has_objective = bool([m for m in _collect(s.body, (A.Minimize,)) if m.solver == s.solver])
 
     def evaluate(x):

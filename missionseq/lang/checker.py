@@ -63,6 +63,7 @@ PLOT_ONLY_COMMANDS = ("PenUp", "PenDown", "MarkPoint", "ClearPlot", "UpdateDynam
 
 VARY_OPTIONS = ("Perturbation", "Lower", "Upper", "MaxStep", "AdditiveScaleFactor", "MultiplicativeScaleFactor")
 ACHIEVE_OPTIONS = ("Tolerance",)
+NONLINEAR_CONSTRAINT_OPTIONS = ("Tolerance",)  # GMAT: overrides the optimizer's FeasibilityTolerance
 SOLVER_BLOCK_OPTIONS = ("SolveMode", "ExitMode", "ShowProgressWindow")
 SOLVE_MODES = ("Solve", "RunInitialGuess", "RunCorrected")
 EXIT_MODES = ("DiscardAndContinue", "SaveAndContinue", "Stop")
@@ -480,7 +481,7 @@ class _Checker:
                 self._enclosing(s.solver, s.solver_span, stack, ("Optimize",), "NonlinearConstraint")
                 self._expr(s.lhs)
                 self._expr(s.rhs)
-                self._options(s.options, (), "NonlinearConstraint")
+                self._options(s.options, NONLINEAR_CONSTRAINT_OPTIONS, "NonlinearConstraint")
             case A.Report():
                 self._need(s.file, s.file_span, ("ReportFile",), "Report")
                 for it in s.items:

@@ -287,3 +287,14 @@ def test_ipopt_fields_without_an_option_warn_and_bad_options_point_at_the_field(
             "NLP.MaximumIterations = 100;": "NLP.MaximumIterations = 100;\nNLP.mu_strategy = adaptve;"})
     assert info.value.code == "R401" and "mu_strategy" in info.value.message
     assert (info.value.span.line, info.value.span.col) == (14, 1)
+
+
+def test_nonlinear_constraint_tolerance_sets_ipopts_feasibility_tolerance(tmp_path):
+    results = run_script(EXAMPLES / "optimize_closed_form.mission", tmp_path, {
+        "NLP(Radius2 <= 4);": "NLP(Radius2 <= 4, {Tolerance = 1e-12});"})
+    entry = only_solver(results)
+    assert entry["ipopt_options"]["constr_viol_tol"] == 1e-12  # overrides FeasibilityTolerance 1e-10
+    assert entry["ipopt_options"]["tol"] == 1e-10 and entry["ipopt_options"]["max_iter"] == 100
+    goal = entry["goals"]["Radius2 <= 4"]
+    assert goal["tolerance"] == 1e-12 and 0.0 <= goal["violation"] <= 1e-12
+    assert goal["difference"] == pytest.approx(results["variables"]["Radius2"] - 4.0, abs=1e-15)
