@@ -82,8 +82,16 @@ class Executor:
     def execute(self, s) -> None:
         try:
             self.handlers[type(s)](s)
-        except (MissionseqError, StopMission):
+        except StopMission:
             raise
+        except RunError as exc:
+            if exc.span is None:  # raised below the command level: give it the command's position
+                positioned = RunError(exc.code, exc.message, s.span, exc.hint)
+                positioned.__dict__.update({k: v for k, v in exc.__dict__.items() if k not in positioned.__dict__})
+                raise positioned from exc
+            raise
+        except MissionseqError as exc:  # time, frame, ephemeris, covariance errors from lower layers
+            raise RunError(getattr(exc, "code", "R100"), str(exc), s.span) from exc
         except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
             raise RunError("R100", f"{type(s).__name__} failed: {exc}", s.span) from exc
 

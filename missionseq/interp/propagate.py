@@ -103,7 +103,7 @@ class PropagationService:
         if deg < 2:
             return None
         raise RunError("R304", f"{fm_name}: the {deg}x{order} gravity field of {body} is not wired into the "
-                               "propagator yet; set PointMasses (or GravityField.{body}.Degree = 0)",
+                               f"propagator yet; set PointMasses (or GravityField.{body}.Degree = 0)",
                        self.ex.res.span(fm_name))
 
     def propagator(self, prop_name: str, t_lo: float, t_hi: float):
@@ -252,9 +252,9 @@ class PropagationService:
                                    st.span)
                 t_candidates.append(t0 + secs)
                 continue
-            if name.endswith("ModJulian"):
+            if name.endswith("ModJulian") or name == "CurrA1MJD":
                 v = ex.scalar(st.value, "the stopping epoch")
-                t_candidates.append(to_tdb(v, name))
+                t_candidates.append(to_tdb(v, "A1ModJulian" if name == "CurrA1MJD" else name))
                 continue
             if name.endswith("Gregorian"):
                 t_candidates.append(to_tdb(str(ex.value(st.value)), name))
@@ -263,7 +263,7 @@ class PropagationService:
                 events.append(self._orbit_event(ref, names, central, 0.0, +1 if name == "Periapsis" else -1, Event))
                 checks.append(None)
                 continue
-            if SPACECRAFT_PARAMETERS[name].kind != "real" or name in ("TotalMass", "DryMass"):
+            if SPACECRAFT_PARAMETERS[name].dependency == "none":
                 events.append(self._value_event(st, ref, names, central, Event))
                 checks.append(None)
                 continue
@@ -299,6 +299,10 @@ class PropagationService:
         return ok
 
     def _value_event(self, st, ref, names, central, Event):
+        if ref.kind == "sc" and ref.name == "TotalMass":
+            target = self.ex.scalar(st.value, "the stopping mass")
+            return Event(g=lambda t, y: np.asarray(y)[:, 6] - target, direction=0, spacecraft=names.index(ref.owner),
+                         name=ref.label)
         raise RunError("R309", f"stopping on '{st.param.dotted}' is not supported yet (stop on an orbit parameter, "
                                "an epoch or the elapsed time)", st.span)
 
