@@ -147,7 +147,8 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
                  "iterations": 0, "function_evaluations": 1,
                  "variables": {sp.name: float(x) for sp, x in zip(specs, x0)},
                  "goals": goals(final), "wall_s": time.perf_counter() - t_start, "history": []}
-        ex.ctx.solver_results.append(entry)
+        if not ex.ctx.silent:
+            ex.ctx.solver_results.append(entry)
         _finish(ex, s, exit_mode)
         return
     try:
@@ -174,6 +175,9 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     if s.kind == "Optimize":
         entry["ipopt_options"] = {k: (v if isinstance(v, (int, float, str)) else str(v))
                                   for k, v in dict(result.options).items()}
+    if ex.ctx.silent:  # a block nested in an outer solver's pass: only its final pass is recorded
+        _finish(ex, s, exit_mode)
+        return
     ex.ctx.solver_results.append(entry)
     _solver_report(ex, s, entry)
     if not result.success:

@@ -298,3 +298,17 @@ def test_nonlinear_constraint_tolerance_sets_ipopts_feasibility_tolerance(tmp_pa
     goal = entry["goals"]["Radius2 <= 4"]
     assert goal["tolerance"] == 1e-12 and 0.0 <= goal["violation"] <= 1e-12
     assert goal["difference"] == pytest.approx(results["variables"]["Radius2"] - 4.0, abs=1e-15)
+
+
+def test_target_nested_in_optimize(tmp_path):
+    from scipy.optimize import brentq
+
+    results = run_script(FIXTURES / "target_nested_in_optimize.mission", tmp_path)
+    inner, outer = results["solvers"]  # the inner Target is recorded for the final outer pass only
+    assert (inner["kind"], outer["kind"]) == ("Target", "Optimize")
+    assert inner["converged"] is True and outer["converged"] is True
+    # stationary point of (sqrt(a) - 3)^2 + (a - 4)^2 / 100
+    a_star = brentq(lambda a: (math.sqrt(a) - 3) / math.sqrt(a) + (a - 4) / 50, 1, 20, xtol=1e-14)
+    v = results["variables"]
+    assert abs(v["a"] - a_star) < 1e-7 and abs(v["x"] - math.sqrt(a_star)) < 1e-7
+    assert v["Passes"] > outer["function_evaluations"]  # Variables are not restored between passes
