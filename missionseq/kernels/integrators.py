@@ -32,7 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
-from missionseq.kernels.rhs import impact_check, rhs
+from missionseq.kernels.rhs import impact_check_wr, rhs_core
 
 ST_DONE = 0
 ST_CHUNK = 1
@@ -51,7 +51,7 @@ _SIGMA = 0.9
 _REL_THRESHOLD = 0.1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _error_norm(err, y0, y1, nsc, nd, err_ctrl):
     """GMAT's ``ODEModel::EstimateError`` over the Cartesian 3-vectors of every spacecraft."""
     worst = 0.0
@@ -88,8 +88,9 @@ def _error_norm(err, y0, y1, nsc, nd, err_ctrl):
     return worst
 
 
-@njit(cache=True)
-def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, model, k, ytmp, y1, err):
+@njit(cache=True, inline="always", error_model="numpy")
+def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr,
+            wr, wv, wk, k, ytmp, y1, err):
     """One raw Runge-Kutta step of size ``h`` from ``(t, y)`` with ``f0 = f(t, y)`` given.
 
     Fills ``y1`` with the propagated solution and ``err`` with the error estimate.
@@ -101,13 +102,14 @@ def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, model, k, ytmp, y1, err):
         k[0, q] = f0[q]
     for i in range(1, s):
         for q in range(n):
-            acc = 0.0
-            for j in range(i):
-                aij = a[i, j]
-                if aij != 0.0:
-                    acc += aij * k[j, q]
-            ytmp[q] = y[q] + h * acc
-        rhs(t + c[i] * h, ytmp, k[i], nsc, nd, model)
+            ytmp[q] = y[q]
+        for j in range(i):
+            ha = h * a[i, j]
+            if ha != 0.0:
+                for q in range(n):
+                    ytmp[q] += ha * k[j, q]
+        rhs_core(t + c[i] * h, ytmp, k[i], nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg,
+                 thr, wr, wv, wk)
     for q in range(n):
         acc = 0.0
         ea = 0.0
@@ -118,7 +120,7 @@ def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, model, k, ytmp, y1, err):
         err[q] = h * ea
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
               tol, hmin, hmax, max_attempts, stop_if_violated, err_ctrl,
               max_steps, m_min, check_impact, record, out_t, out_y, out_f):
@@ -175,6 +177,16 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
     info2 : int
         Body index for ``ST_IMPACT`` (-1 central body, k point mass).
     """
+    mu_c = model[0]
+    pm_mu = model[2]
+    pm_tab = model[3]
+    cheb = model[5]
+    cheb_t0 = model[6]
+    cheb_seg = model[7]
+    thr = model[8]
+    wr = model[9]
+    wv = model[10]
+    wk = model[11]
     n = y.shape[0]
     s = b.shape[0]
     k = np.empty((s, n))
@@ -184,7 +196,7 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
     f0 = np.empty(n)
     direction = 1.0 if t_end >= t else -1.0
     h = abs(h)
-    rhs(t, y, f0, nsc, nd, model)
+    rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk)
     if record:
         out_t[0] = t
         for q in range(n):
@@ -210,7 +222,8 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
             if h >= remaining or remaining - h < 1e-9 * max(1.0, abs(t)):
                 h_try = remaining
                 final = True
-            rk_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, model, k, ytmp, y1, err)
+            rk_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0,
+                    cheb_seg, thr, wr, wv, wk, k, ytmp, y1, err)
             if err_ctrl == ERR_NONE:
                 h_next = h
                 break
@@ -245,7 +258,7 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
             y[q] = y1[q]
         h = h_next
         nsteps += 1
-        rhs(t, y, f0, nsc, nd, model)
+        rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk)
         if record:
             out_t[nsteps] = t
             for q in range(n):
@@ -255,7 +268,8 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
             if y[sc * nd + 6] < m_min[sc]:
                 return ST_MASS, nsteps, t, h, sc, -2
         if check_impact:
-            sc, body = impact_check(t, y, nsc, nd, model)
+            # body positions in wr are those at t (from the right-hand side just evaluated)
+            sc, body = impact_check_wr(y, nsc, nd, model[1], pm_tab, model[4], wr)
             if sc >= 0:
                 return ST_IMPACT, nsteps, t, h, sc, body
 

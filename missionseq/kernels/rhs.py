@@ -35,7 +35,6 @@ import math
 import numpy as np
 from numba import njit
 
-from missionseq.kernels.chebyshev import cheb_posvel
 
 # thruster table columns
 T_SC = 0  #: spacecraft index
@@ -51,18 +50,52 @@ AXES_VNB = 1
 AXES_LVLH = 2
 
 NWORK = 48
+G0 = 15  #: wk offset of d a / d r (3x3 row-major)
+TR0 = 24  #: wk offset of the thrust partials d a_T / d r then d a_T / d v
 ND_PLAIN = 7
 ND_STM = 43
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _bodies_eval(t, cheb, t0, seg_len, wr, wv, want_vel):
+    """Positions (and velocities) of all table bodies at ``t`` into ``wr`` (``wv``).
+
+    Same Chebyshev evaluation as :func:`missionseq.kernels.chebyshev.cheb_posvel`, indexing the
+    4-D table directly (no array views: this is the innermost loop of the propagation).
+    """
+    nseg = cheb.shape[1]
+    nc = cheb.shape[3]
+    i = int(np.floor((t - t0) / seg_len))
+    if i < 0:
+        i = 0
+    elif i > nseg - 1:
+        i = nseg - 1
+    u = 2.0 * (t - (t0 + i * seg_len)) / seg_len - 1.0
+    two_u = 2.0 * u
+    scale = 2.0 / seg_len
+    for b in range(cheb.shape[0]):
+        for q in range(3):
+            b1 = 0.0
+            b2 = 0.0
+            d1 = 0.0
+            d2 = 0.0
+            for k in range(nc - 1, 0, -1):
+                if want_vel:
+                    d0 = 2.0 * b1 + two_u * d1 - d2
+                    d2 = d1
+                    d1 = d0
+                b0 = two_u * b1 - b2 + cheb[b, i, q, k]
+                b2 = b1
+                b1 = b0
+            wr[b, q] = u * b1 - b2 + cheb[b, i, q, 0]
+            if want_vel:
+                wv[b, q] = (b1 + u * d1 - d2) * scale
 
 
 @njit(cache=True)
 def body_states(t, model):
     """Fill the work arrays ``wr``/``wv`` of ``model`` with every table body's state at ``t``."""
-    cheb = model[5]
-    wr = model[9]
-    wv = model[10]
-    for b in range(cheb.shape[0]):
-        cheb_posvel(cheb[b], model[6], model[7], t, wr[b], wv[b])
+    _bodies_eval(t, model[5], model[6], model[7], model[9], model[10], True)
 
 
 @njit(cache=True)
@@ -108,11 +141,8 @@ def _frame_dir(axes, d0, d1, d2, rx, ry, rz, vx, vy, vz, out):
 
 
 @njit(cache=True)
-def _thrust_accel(sc, x, m, model, out, tmp):
+def _thrust_accel(sc, x, m, thr, wr, wv, out, tmp):
     """Sum of the thrust accelerations (km/s^2) on spacecraft ``sc`` at state ``x`` (6,), mass m."""
-    thr = model[8]
-    wr = model[9]
-    wv = model[10]
     out[0] = 0.0
     out[1] = 0.0
     out[2] = 0.0
@@ -147,22 +177,23 @@ def _thrust_accel(sc, x, m, model, out, tmp):
 @njit(cache=True)
 def rhs(t, y, dy, nsc, nd, model):
     """Time derivative of the stacked state ``y`` (nsc*nd,) into ``dy`` at TDB ``t`` (s)."""
-    mu_c = model[0]
-    pm_mu = model[2]
-    pm_tab = model[3]
-    thr = model[8]
-    wr = model[9]
+    rhs_core(t, y, dy, nsc, nd, model[0], model[2], model[3], model[5], model[6], model[7],
+             model[8], model[9], model[10], model[11])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk):
+    """:func:`rhs` with the model unpacked (the integrators call this: taking the arrays from the
+    tuple once per integration, not once per evaluation, avoids reference-count traffic)."""
     npm = pm_mu.shape[0]
-    if model[5].shape[0] > 0:
-        body_states(t, model)
-    wk = model[11]
-    a = wk[0:3]
-    tmp = wk[3:6]
-    tmp2 = wk[6:9]
-    xs = wk[9:15]
-    G = wk[15:24].reshape((3, 3))
-    Tr = wk[24:33].reshape((3, 3))
-    Tv = wk[33:42].reshape((3, 3))
+    nthr = thr.shape[0]
+    if cheb.shape[0] > 0:
+        want_vel = False
+        for k in range(nthr):
+            if thr[k, T_ORIGIN] >= 0.0:
+                want_vel = True
+        _bodies_eval(t, cheb, cheb_t0, cheb_seg, wr, wv, want_vel)
+    want_stm = nd == ND_STM
     for s in range(nsc):
         o = s * nd
         x = y[o]
@@ -171,17 +202,19 @@ def rhs(t, y, dy, nsc, nd, model):
         r2 = x * x + yy * yy + z * z
         r = math.sqrt(r2)
         r3 = r2 * r
-        a[0] = -mu_c * x / r3
-        a[1] = -mu_c * yy / r3
-        a[2] = -mu_c * z / r3
-        want_stm = nd == ND_STM
+        fc = mu_c / r3
+        ax = -fc * x
+        ay = -fc * yy
+        az = -fc * z
         if want_stm:
-            r5 = r3 * r2
-            p = (x, yy, z)
-            for i in range(3):
-                for j in range(3):
-                    G[i, j] = 3.0 * mu_c * p[i] * p[j] / r5
-                G[i, i] -= mu_c / r3
+            # G = d a / d r, row-major at wk[G0:G0+9]
+            gc = 3.0 * fc / r2
+            wk[G0 + 0] = gc * x * x - fc
+            wk[G0 + 1] = gc * x * yy
+            wk[G0 + 2] = gc * x * z
+            wk[G0 + 4] = gc * yy * yy - fc
+            wk[G0 + 5] = gc * yy * z
+            wk[G0 + 8] = gc * z * z - fc
         for k in range(npm):
             b = pm_tab[k]
             mu = pm_mu[k]
@@ -192,34 +225,43 @@ def rhs(t, y, dy, nsc, nd, model):
             dyy = by - yy
             dz = bz - z
             d2 = dx * dx + dyy * dyy + dz * dz
-            d = math.sqrt(d2)
-            d3 = d2 * d
+            fd = mu / (d2 * math.sqrt(d2))
             b2 = bx * bx + by * by + bz * bz
-            b3 = b2 * math.sqrt(b2)
-            a[0] += mu * (dx / d3 - bx / b3)
-            a[1] += mu * (dyy / d3 - by / b3)
-            a[2] += mu * (dz / d3 - bz / b3)
+            fb = mu / (b2 * math.sqrt(b2))
+            ax += fd * dx - fb * bx
+            ay += fd * dyy - fb * by
+            az += fd * dz - fb * bz
             if want_stm:
-                d5 = d3 * d2
-                q = (dx, dyy, dz)
-                for i in range(3):
-                    for j in range(3):
-                        G[i, j] += 3.0 * mu * q[i] * q[j] / d5
-                    G[i, i] -= mu / d3
+                gd = 3.0 * fd / d2
+                wk[G0 + 0] += gd * dx * dx - fd
+                wk[G0 + 1] += gd * dx * dyy
+                wk[G0 + 2] += gd * dx * dz
+                wk[G0 + 4] += gd * dyy * dyy - fd
+                wk[G0 + 5] += gd * dyy * dz
+                wk[G0 + 8] += gd * dz * dz - fd
+        if want_stm:
+            wk[G0 + 3] = wk[G0 + 1]
+            wk[G0 + 6] = wk[G0 + 2]
+            wk[G0 + 7] = wk[G0 + 5]
+            for q in range(18):
+                wk[TR0 + q] = 0.0  # thrust partials Tr (9) and Tv (9)
         mdot = 0.0
         has_thrust = False
-        for k in range(thr.shape[0]):
+        for k in range(nthr):
             if int(thr[k, T_SC]) == s:
                 has_thrust = True
                 break
         if has_thrust:
+            xs = wk[9:15]
+            tmp = wk[3:6]
+            tmp2 = wk[6:9]
             for i in range(6):
                 xs[i] = y[o + i]
             m = y[o + 6]
-            mdot = _thrust_accel(s, xs, m, model, tmp, tmp2)
-            a[0] += tmp[0]
-            a[1] += tmp[1]
-            a[2] += tmp[2]
+            mdot = _thrust_accel(s, xs, m, thr, wr, wv, tmp, tmp2)
+            ax += tmp[0]
+            ay += tmp[1]
+            az += tmp[2]
             if want_stm:
                 # partials of the thrust acceleration by central differences (zero for inertial
                 # directions; VNB/LVLH depend on r and v)
@@ -227,27 +269,23 @@ def rhs(t, y, dy, nsc, nd, model):
                     hstep = 1e-6 * max(abs(xs[j]), 1e-3)
                     xj = xs[j]
                     xs[j] = xj + hstep
-                    _thrust_accel(s, xs, m, model, tmp, tmp2)
+                    _thrust_accel(s, xs, m, thr, wr, wv, tmp, tmp2)
                     ap0 = tmp[0]
                     ap1 = tmp[1]
                     ap2 = tmp[2]
                     xs[j] = xj - hstep
-                    _thrust_accel(s, xs, m, model, tmp, tmp2)
+                    _thrust_accel(s, xs, m, thr, wr, wv, tmp, tmp2)
                     xs[j] = xj
-                    if j < 3:
-                        Tr[0, j] = (ap0 - tmp[0]) / (2.0 * hstep)
-                        Tr[1, j] = (ap1 - tmp[1]) / (2.0 * hstep)
-                        Tr[2, j] = (ap2 - tmp[2]) / (2.0 * hstep)
-                    else:
-                        Tv[0, j - 3] = (ap0 - tmp[0]) / (2.0 * hstep)
-                        Tv[1, j - 3] = (ap1 - tmp[1]) / (2.0 * hstep)
-                        Tv[2, j - 3] = (ap2 - tmp[2]) / (2.0 * hstep)
+                    base = TR0 + j if j < 3 else TR0 + 9 + (j - 3)
+                    wk[base + 0] = (ap0 - tmp[0]) / (2.0 * hstep)
+                    wk[base + 3] = (ap1 - tmp[1]) / (2.0 * hstep)
+                    wk[base + 6] = (ap2 - tmp[2]) / (2.0 * hstep)
         dy[o] = y[o + 3]
         dy[o + 1] = y[o + 4]
         dy[o + 2] = y[o + 5]
-        dy[o + 3] = a[0]
-        dy[o + 4] = a[1]
-        dy[o + 5] = a[2]
+        dy[o + 3] = ax
+        dy[o + 4] = ay
+        dy[o + 5] = az
         dy[o + 6] = mdot
         if want_stm:
             # Phi' = A Phi with A = [[0, I], [G + Tr, Tv]]; Phi row-major at o+7
@@ -259,28 +297,14 @@ def rhs(t, y, dy, nsc, nd, model):
                 for j in range(6):
                     acc = 0.0
                     for k in range(3):
-                        acc += (G[i, k] + Tr[i, k]) * y[p0 + k * 6 + j]
-                        acc += Tv[i, k] * y[p0 + (k + 3) * 6 + j]
+                        acc += (wk[G0 + 3 * i + k] + wk[TR0 + 3 * i + k]) * y[p0 + k * 6 + j]
+                        acc += wk[TR0 + 9 + 3 * i + k] * y[p0 + (k + 3) * 6 + j]
                     dy[p0 + (i + 3) * 6 + j] = acc
-        if has_thrust and want_stm:
-            for i in range(3):
-                for j in range(3):
-                    Tr[i, j] = 0.0
-                    Tv[i, j] = 0.0
 
 
-@njit(cache=True)
-def impact_check(t, y, nsc, nd, model):
-    """Return ``(sc, body)`` of the first spacecraft inside a body, else ``(-1, -2)``.
-
-    ``body`` is -1 for the central body, else the point-mass index ``k``.
-    """
-    rad_c = model[1]
-    pm_tab = model[3]
-    pm_rad = model[4]
-    wr = model[9]
-    if model[5].shape[0] > 0:
-        body_states(t, model)
+@njit(cache=True, inline="always")
+def impact_check_wr(y, nsc, nd, rad_c, pm_tab, pm_rad, wr):
+    """:func:`impact_check` with body positions ``wr`` already evaluated at the epoch."""
     for s in range(nsc):
         o = s * nd
         x = y[o]
@@ -299,6 +323,17 @@ def impact_check(t, y, nsc, nd, model):
             if dx * dx + dyy * dyy + dz * dz < rk * rk:
                 return s, k
     return -1, -2
+
+
+@njit(cache=True)
+def impact_check(t, y, nsc, nd, model):
+    """Return ``(sc, body)`` of the first spacecraft inside a body, else ``(-1, -2)``.
+
+    ``body`` is -1 for the central body, else the point-mass index ``k``.
+    """
+    if model[5].shape[0] > 0:
+        body_states(t, model)
+    return impact_check_wr(y, nsc, nd, model[1], model[3], model[4], model[9])
 
 
 @njit(cache=True)
