@@ -9,8 +9,8 @@ that pass and the mission continues from its end state.
 Block options (GMAT's ``SolverBranchCommand``):
 
 * ``SolveMode = Solve`` (default) iterates; ``RunInitialGuess`` runs the body once with the initial
-  guesses; ``RunCorrected`` runs it once with the last solution of this block in this run (the
-  initial guesses if it has not been solved yet).
+  guesses. ``RunCorrected`` (rejected by GMAT's parser, "not yet implemented" in its Target) is
+  accepted and behaves like ``RunInitialGuess``: a script has no earlier solution of the block.
 * ``ExitMode = DiscardAndContinue`` (default): every execution of the block starts from the Vary
   initial guesses. ``SaveAndContinue``: a later execution of the same block (in a loop) starts from
   the previous solution. ``Stop``: the mission ends after the block (run status ``stopped``).
@@ -66,7 +66,7 @@ def _block_option(s: A.SolverBlock, name: str, default: str) -> str:
 
 
 def _memory(ex) -> dict:
-    """Last solution of each (block, Vary) in this run (for SaveAndContinue and RunCorrected)."""
+    """Last solution of each (block, Vary) in this run (for SaveAndContinue)."""
     return ex.ctx.__dict__.setdefault("_saved_solutions", {})
 
 
@@ -118,8 +118,7 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     varies = [v for v in _collect(s.body, (A.Vary,)) if v.solver == s.solver]
     memory = _memory(ex)
     start = world.snapshot()
-    from_memory = exit_mode == "SaveAndContinue" or solve_mode == "RunCorrected"
-    specs = _specs(ex, s, varies, from_memory)
+    specs = _specs(ex, s, varies, exit_mode == "SaveAndContinue")
     _check_specs(specs, varies)
     x0 = np.array([sp.x0 for sp in specs])
 

@@ -248,10 +248,12 @@ def test_discard_and_continue_restarts_from_the_vary_guess(tmp_path):
     assert second["history"] == first["history"]
 
 
-def test_run_initial_guess_runs_the_body_once(tmp_path):
+@pytest.mark.parametrize("mode", ["RunInitialGuess", "RunCorrected"])
+def test_run_initial_guess_runs_the_body_once(tmp_path, mode):
     results = run_script(FIXTURES / "target_in_loop.mission", tmp_path,
-                         {"EXIT_MODE": "DiscardAndContinue", "SOLVE_MODE": "RunInitialGuess"})
+                         {"EXIT_MODE": "SaveAndContinue", "SOLVE_MODE": mode})
     assert [e["status"] for e in results["solvers"]] == ["not_solved", "not_solved"]
+    assert [e["function_evaluations"] for e in results["solvers"]] == [1, 1]
     assert results["variables"]["x"] == 1.0 and results["variables"]["y"] == 1.0
     assert results["solvers"][0]["goals"]["y"] == {"desired": 2.0, "achieved": 1.0, "tolerance": 1e-12}
 
