@@ -114,30 +114,23 @@ def _frame_dir(axes, d0, d1, d2, rx, ry, rz, vx, vy, vz, out):
     nx /= nn
     ny /= nn
     nz /= nn
+    # VNB: X = V (velocity), Y = N, Z = B = V x N.  LVLH: X = R (radial), Z = N, Y = N x R.
     if axes == AXES_VNB:
-        vn = math.sqrt(vx * vx + vy * vy + vz * vz)
-        ex = vx / vn
-        ey = vy / vn
-        ez = vz / vn
-        # B = V x N
-        bx = ey * nz - ez * ny
-        by = ez * nx - ex * nz
-        bz = ex * ny - ey * nx
-        out[0] = d0 * ex + d1 * nx + d2 * bx
-        out[1] = d0 * ey + d1 * ny + d2 * by
-        out[2] = d0 * ez + d1 * nz + d2 * bz
+        ex, ey, ez = vx, vy, vz
+        cn, cw, sgn = d1, d2, 1.0
     else:
-        # LVLH: X = R, Z = N, Y = Z x X
-        rn = math.sqrt(rx * rx + ry * ry + rz * rz)
-        ex = rx / rn
-        ey = ry / rn
-        ez = rz / rn
-        yx = ny * ez - nz * ey
-        yy = nz * ex - nx * ez
-        yz = nx * ey - ny * ex
-        out[0] = d0 * ex + d1 * yx + d2 * nx
-        out[1] = d0 * ey + d1 * yy + d2 * ny
-        out[2] = d0 * ez + d1 * yz + d2 * nz
+        ex, ey, ez = rx, ry, rz
+        cn, cw, sgn = d2, d1, -1.0
+    en = math.sqrt(ex * ex + ey * ey + ez * ez)
+    ex /= en
+    ey /= en
+    ez /= en
+    wx = sgn * (ey * nz - ez * ny)
+    wy = sgn * (ez * nx - ex * nz)
+    wz = sgn * (ex * ny - ey * nx)
+    out[0] = d0 * ex + cn * nx + cw * wx
+    out[1] = d0 * ey + cn * ny + cw * wy
+    out[2] = d0 * ez + cn * nz + cw * wz
 
 
 @njit(cache=True)
