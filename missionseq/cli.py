@@ -25,7 +25,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("file", type=Path)
     r.add_argument("--out", type=Path, default=None, help="output folder (default output/<script stem>/)")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
-    r.add_argument("--workers", type=int, default=1, help="local worker processes for covariance analyses")
+    r.add_argument("--workers", type=int, default=None,
+                   help="worker processes for Analyze samples (a local pool; with --dask local, the cluster size)")
     r.add_argument("--dask", default=None, metavar="ADDRESS",
                    help="run covariance samples on a Dask scheduler at ADDRESS ('local' starts a LocalCluster)")
     r.add_argument("--resume", action="store_true", help="continue an interrupted analysis from its results store")
@@ -67,11 +68,14 @@ def _run(args) -> int:
         for w in mission.warnings:
             print(w.render(cache), file=sys.stderr)
     out = args.out if args.out is not None else Path("output") / args.file.stem
+    analysis = _analysis_options(args)
+    if analysis is None:
+        return 1
     try:
         from missionseq.interp.run import run_checked
 
         results = run_checked(mission.checked, out, quiet=args.quiet, progress=not args.quiet,
-                              extra_warnings=[w.render(cache) for w in mission.warnings])
+                              extra_warnings=[w.render(cache) for w in mission.warnings], analysis=analysis)
     except ScriptError as exc:  # values that are only checkable with numerics (epochs, states)
         print(exc.render(cache), file=sys.stderr)
         return 1
@@ -84,12 +88,32 @@ def _run(args) -> int:
     return 0
 
 
+def _analysis_options(args):
+    """``--workers/--dask/--resume`` -> AnalysisOptions (None after printing a usage error)."""
+    import os
+
+    from missionseq.interp.analysis_glue import AnalysisOptions
+
+    if args.workers is not None and args.workers < 1:
+        print("error: --workers must be at least 1", file=sys.stderr)
+        return None
+    if args.dask is not None:
+        workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 4))
+        return AnalysisOptions("dask", workers, args.dask, args.resume)
+    if args.workers is not None and args.workers > 1:
+        return AnalysisOptions("process", args.workers, None, args.resume)
+    return AnalysisOptions("serial", 1, None, args.resume)
+
+
 def _summary(results: dict, out: Path) -> None:
     print(f"{results['script']}: {results['status']} in {results['wall_s']:.2f} s")
     for s in results["solvers"]:
         state = "converged" if s.get("converged") else s.get("status")
         print(f"  {s['kind']} {s['label']}: {state}, {s['iterations']} iterations, "
               f"{s['function_evaluations']} evaluations")
+    for a in results.get("analyses", []):
+        print(f"  Analyze {a['label']} {a['resource']} ({a['method']}): {a['samples']} used, {a['failed']} failed, "
+              f"{a['wall_s']:.2f} s")
     for name, sc in results["spacecraft"].items():
         r = sc["state"]
         print(f"  {name}: {sc['epoch_utc']} UTC  r = [{r[0]:.6f}, {r[1]:.6f}, {r[2]:.6f}] km  "

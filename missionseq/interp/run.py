@@ -21,8 +21,12 @@ def _default_ephemeris():
 
 
 def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, progress: bool = True,
-                ephemeris_factory=_default_ephemeris, extra_warnings: list[str] | None = None) -> dict:
+                ephemeris_factory=_default_ephemeris, extra_warnings: list[str] | None = None,
+                analysis=None) -> dict:
     """Execute ``checked``, writing every output under ``out_dir``; return the results dictionary.
+
+    ``analysis`` (:class:`~missionseq.interp.analysis_glue.AnalysisOptions`) says how ``Analyze``
+    blocks run their samples (serial, process pool, Dask; resume); default serial, fresh store.
 
     A run-time failure still writes what was produced and ``run.json`` (status ``"failed"``), then
     re-raises the :class:`RunError` with the results attached as ``exc.results``.
@@ -33,6 +37,7 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     out_dir.mkdir(parents=True, exist_ok=True)
     ctx = RunContext(out_dir=out_dir, quiet=quiet, progress=progress)
     ctx.warnings.extend(extra_warnings or [])
+    ctx.analysis = analysis
     res = collect(checked)
     frames = FrameService(res, body_constants(res), ephemeris_factory)
     world = initial_world(res, frames)
@@ -47,6 +52,9 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     except RunError as exc:
         status, error = "failed", exc
     finally:
+        from missionseq.interp.analysis_glue import close_analysis
+
+        close_analysis(ctx)
         try:
             outputs.close()
         except (OSError, ValueError) as exc:  # an output that cannot be written is a run-time error
