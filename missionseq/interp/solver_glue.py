@@ -228,7 +228,7 @@ def _achieves(s: A.SolverBlock) -> list:
 
 def _target_goals(ex, s) -> Callable[[SolverPass], dict]:
     achieves = _achieves(s)
-    names = _unique([_label(a.goal) for a in achieves])
+    names = _unique([_named(a, a.goal) for a in achieves])
     tolerances = [float(_option(ex, a.options, "Tolerance", ACHIEVE_TOLERANCE)) for a in achieves]
 
     def goals(final: SolverPass) -> dict:
@@ -257,7 +257,7 @@ def _target(ex, s, specs, run_pass):
                            missing[0].span)
         return np.array([p.achieved[a] - p.desired[a] for a in achieves])
 
-    result = solve(residual, specs, tolerances, goal_names=_unique([_label(a.goal) for a in achieves]),
+    result = solve(residual, specs, tolerances, goal_names=_unique([_named(a, a.goal) for a in achieves]),
                    algorithm=str(dc["Algorithm"]), derivative_method=str(dc["DerivativeMethod"]),
                    max_iterations=int(dc["MaximumIterations"]))
     return result, _target_goals(ex, s)
@@ -285,7 +285,7 @@ def _violation(op: str, d: float) -> float:
 
 def _optimize_goals(ex, s) -> Callable[[SolverPass], dict]:
     constraints = _constraints(s)
-    names = _unique([f"{_label(c.lhs)} {c.op} {_label(c.rhs)}" for c in constraints])
+    names = _unique([_constraint_name(c) for c in constraints])
     tolerances = _constraint_tolerances(ex, constraints)
 
     def goals(final: SolverPass) -> dict:
@@ -331,7 +331,7 @@ def _optimize(ex, s, specs, run_pass):
         return (p.objective if has_objective else 0.0), np.array([p.constraints[c] for c in constraints])
 
     result = optimize(evaluate, specs, [c.op for c in constraints], np.zeros(len(constraints)),
-                      constraint_names=_unique([_label(c.lhs) for c in constraints]),
+                      constraint_names=_unique([_constraint_name(c) for c in constraints]),
                       derivative_method=derivative_method_for(otype, fields), options=options)
     return result, _optimize_goals(ex, s)
 
@@ -362,6 +362,17 @@ def _solver_report(ex, s, entry) -> None:
         fh.write("\n".join(lines) + "\n")
     if first:
         ex.ctx.outputs.append(path.as_posix())
+
+
+def _named(cmd, e) -> str:
+    """A goal's name: the parameter it reads, or the command's label when it is an expression."""
+    name = _label(e)
+    return cmd.label if name == "expr" and cmd.label else name
+
+
+def _constraint_name(c: A.NonlinearConstraint) -> str:
+    lhs, rhs = _label(c.lhs), _label(c.rhs)
+    return c.label if "expr" in (lhs, rhs) and c.label else f"{lhs} {c.op} {rhs}"
 
 
 def _label(e) -> str:

@@ -314,3 +314,11 @@ def test_target_nested_in_optimize(tmp_path):
     v = results["variables"]
     assert abs(v["a"] - a_star) < 1e-7 and abs(v["x"] - math.sqrt(a_star)) < 1e-7
     assert v["Passes"] > outer["function_evaluations"]  # Variables are not restored between passes
+
+
+def test_expression_goals_are_keyed_by_the_command_label(tmp_path):
+    results = run_script(EXAMPLES / "optimize_closed_form.mission", tmp_path, {
+        "NLP(Radius2 <= 4);": "NLP(x1^2 + x2^2 <= 4);", "NLP(Cost);": "NLP((x1 - 2)^2 + (x2 - 2)^2);"})
+    entry = only_solver(results)
+    assert set(entry["goals"]) == {"objective", "Inside the disc"}
+    assert abs(entry["goals"]["objective"] - (12 - 8 * math.sqrt(2))) < 1e-8
