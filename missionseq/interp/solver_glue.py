@@ -148,7 +148,7 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
                  "goals": goals(final), "wall_s": time.perf_counter() - t_start, "history": []}
         if not ex.ctx.silent:
             ex.ctx.solver_results.append(entry)
-        _finish(ex, s, exit_mode)
+            _finish(ex, s, exit_mode)
         return
     try:
         if s.kind == "Target":
@@ -174,8 +174,7 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     if s.kind == "Optimize":
         entry["ipopt_options"] = {k: (v if isinstance(v, (int, float, str)) else str(v))
                                   for k, v in dict(result.options).items()}
-    if ex.ctx.silent:  # a block nested in an outer solver's pass: only its final pass is recorded
-        _finish(ex, s, exit_mode)
+    if ex.ctx.silent:  # nested in an outer solver's iterations: recorded (and Stop obeyed) in its final pass
         return
     ex.ctx.solver_results.append(entry)
     _solver_report(ex, s, entry)
