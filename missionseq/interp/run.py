@@ -71,7 +71,7 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
 
 
 def _results(checked, ex, ctx, status, error, wall) -> dict:
-    from missionseq.time import from_tdb, utc_iso
+    from missionseq.time import from_tdb
 
     world = ex.world
     variables: dict[str, object] = {n: float(v) for n, v in world.variables.items()}
@@ -81,7 +81,7 @@ def _results(checked, ex, ctx, status, error, wall) -> dict:
     for name, sc in world.spacecraft.items():
         rv = ex.frames.from_internal(sc.rv, sc.epoch, EARTH_FRAME)
         spacecraft[name] = {
-            "epoch_utc": utc_iso(sc.epoch), "epoch_tdb_mjd": from_tdb(sc.epoch, "TDBModJulian"),
+            "epoch_utc": _utc_or_none(sc.epoch), "epoch_tdb_mjd": from_tdb(sc.epoch, "TDBModJulian"),
             "epoch_tdb_seconds_past_j2000": sc.epoch, "frame": EARTH_FRAME,
             "state": [float(x) for x in rv], "total_mass": sc.total_mass, "dry_mass": sc.dry_mass,
             "tanks": {k: t.fuel_mass for k, t in sc.tanks.items()},
@@ -95,6 +95,16 @@ def _results(checked, ex, ctx, status, error, wall) -> dict:
         out["error"] = {"code": error.code, "message": error.message,
                         "where": str(error.span) if error.span else None}
     return out
+
+
+def _utc_or_none(t: float) -> str | None:
+    """UTC ISO text, or None for an epoch UTC cannot name (before 1961, the leap-second table's start)."""
+    from missionseq.time import TimeError, utc_iso
+
+    try:
+        return utc_iso(t)
+    except TimeError:
+        return None
 
 
 __all__ = ["run_checked", "MissionseqError"]
