@@ -88,23 +88,21 @@ def collect(checked: CheckedScript) -> Resources:
 
 
 def body_constants(res: Resources) -> dict[str, dict[str, float]]:
-    """μ and radius per body: GMAT's defaults, overridden by ``Earth.Mu = ...`` in the script."""
-    from missionseq.ephem.constants import GMAT_BODY_CONSTANTS as GMAT_BODIES
+    """μ (km³/s²), equatorial radius (km) and flattening per body: GMAT's defaults
+    (:data:`missionseq.ephem.constants.GMAT_BODY_CONSTANTS`), overridden by ``Earth.Mu = ...``,
+    ``Earth.EquatorialRadius = ...``, ``Earth.Flattening = ...`` in the script."""
+    from missionseq.ephem.constants import GMAT_BODY_CONSTANTS
 
     out: dict[str, dict[str, float]] = {}
     for body in S.CELESTIAL_BODIES:
-        base = GMAT_BODIES[body]
+        base = GMAT_BODY_CONSTANTS[body]
         vals = res.values.get(body, {})
         out[body] = {
             "mu": float(vals.get("Mu", base.mu)),
             "radius": float(vals.get("EquatorialRadius", base.equatorial_radius)),
-            "flattening": float(vals.get("Flattening", GMAT_FLATTENING.get(body, 0.0))),
+            "flattening": float(vals.get("Flattening", base.flattening)),
         }
     return out
-
-
-#: GMAT's default flattening (GmatDefaults.hpp); bodies not listed are spheres.
-GMAT_FLATTENING = {"Earth": 0.0033527, "Mars": 0.00648}
 
 
 def initial_world(res: Resources, frames) -> World:
@@ -118,7 +116,9 @@ def initial_world(res: Resources, frames) -> World:
     checked = res.checked
     sc: dict[str, SpacecraftState] = {}
     problems: list[Diagnostic] = []
-    for name in checked.of_type("Spacecraft"):
+    # spacecraft used as points (a coordinate system's origin) see the states built so far
+    frames.bind_states(sc)
+    for name in _spacecraft_order(res):
         v = res.values[name]
         fmt = str(v["DateFormat"])
         epoch_value = v["Epoch"]
@@ -136,6 +136,10 @@ def initial_world(res: Resources, frames) -> World:
         except (ValueError, ArithmeticError) as exc:
             span = next((res.span(name, k) for k in KEPLERIAN if k in res.spans[name]), res.span(name))
             problems.append(Diagnostic("E105", f"{name}: the orbit state is invalid: {exc}", span))
+            continue
+        except RunError as exc:  # the coordinate system cannot be evaluated
+            problems.append(Diagnostic("E105", f"{name}.CoordinateSystem: {exc.message}",
+                                       res.span(name, "CoordinateSystem")))
             continue
         tanks = {}
         for t in _hardware(res, name, ("ChemicalTank", "ElectricTank")):
@@ -168,7 +172,31 @@ def initial_world(res: Resources, frames) -> World:
             if isinstance(val, (int, float, bool)):
                 fields[(n, k)] = val
     subs = {n: True for n in checked.of_type("ReportFile", "EphemerisFile", "XYPlot", "OrbitView")}
-    return World(sc, variables, arrays, strings, fields, subs)
+    world = World(sc, variables, arrays, strings, fields, subs)
+    # from now on spacecraft points follow the world (solver passes replace world.spacecraft)
+    frames.bind_world(world)
+    return world
+
+
+def _spacecraft_order(res: Resources) -> list[str]:
+    """Spacecraft in an order where one whose coordinate system refers to another spacecraft
+    (as Origin, Primary or Secondary) comes after it; a cycle keeps script order (and fails with a
+    clear message when the state is converted)."""
+    names = res.checked.of_type("Spacecraft")
+    deps: dict[str, set[str]] = {}
+    for n in names:
+        cs = str(res.values[n]["CoordinateSystem"])
+        v = res.values.get(cs, {}) if cs in res.checked.objects else {}
+        deps[n] = {str(v.get(k)) for k in ("Origin", "Primary", "Secondary")} & (set(names) - {n})
+    done: list[str] = []
+    pending = list(names)
+    while pending:
+        ready = [n for n in pending if deps[n] <= set(done)]
+        if not ready:
+            return done + pending
+        done.extend(ready)
+        pending = [n for n in pending if n not in ready]
+    return done
 
 
 def _hardware(res: Resources, sc: str, types: tuple[str, ...]) -> list[str]:

@@ -1,8 +1,10 @@
-"""Impulsive burns: ΔV components in VNB, LVLH or MJ2000Eq axes, with optional mass decrement.
+"""Impulsive burns: ΔV components in VNB, LVLH or MJ2000Eq axes, or in the axes of a coordinate
+system, with optional mass decrement.
 
 GMAT's axes (user guide, ImpulsiveBurn): VNB has X along the velocity relative to the Origin, Y
 along the orbit normal r×v, Z = X×Y; LVLH has X from the Origin to the spacecraft, Z along the
-orbit normal, Y = Z×X. MJ2000Eq components are inertial.
+orbit normal, Y = Z×X. MJ2000Eq components are inertial. ``CoordinateSystem = <CS>`` (not
+``Local``) puts the components in that system's axes.
 """
 from __future__ import annotations
 
@@ -34,13 +36,20 @@ def local_axes(rv: np.ndarray, axes: str) -> np.ndarray:
 
 def burn_direction_inertial(ex, rv_internal: np.ndarray, epoch: float, origin: str, axes: str,
                             components: np.ndarray, cs: str = "Local") -> np.ndarray:
-    """Components in the burn's axes -> Earth-centred ICRF vector."""
-    if cs not in ("Local", "") and cs not in ("EarthMJ2000Eq", "EarthICRF"):
-        raise ValueError(f"burns in coordinate system '{cs}' are not supported yet; use Local axes")
-    if cs != "Local" or axes == "MJ2000Eq":
-        return np.asarray(components, dtype=float)
+    """Components in the burn's axes -> Earth-centred ICRF vector (3,).
+
+    GMAT's rule: with ``CoordinateSystem = Local`` the components are in ``Axes`` (VNB, LVLH
+    relative to ``Origin`` — a body, LibrationPoint, Barycenter or spacecraft — or MJ2000Eq);
+    with any other coordinate system they are in that system's axes at the burn epoch (``Origin``
+    and ``Axes`` are ignored; a rotating system contributes its rotation only, no ω×r term).
+    """
+    comp = np.asarray(components, dtype=float)
+    if cs not in ("Local", ""):
+        return ex.frames.vector_to_internal(comp, epoch, cs)
+    if axes in ("MJ2000Eq", "Inertial"):
+        return comp
     rel = ex.frames.relative_to_body(rv_internal[None, :], np.array([epoch]), origin)[0]
-    return local_axes(rel, axes) @ np.asarray(components, dtype=float)
+    return local_axes(rel, axes) @ comp
 
 
 def apply_impulsive(ex, burn: str, sc_name: str, span: Span) -> None:
@@ -54,6 +63,8 @@ def apply_impulsive(ex, burn: str, sc_name: str, span: Span) -> None:
                                               str(vals["CoordinateSystem"]))
     except ValueError as exc:
         raise RunError("R201", f"Maneuver {burn}: {exc}", span) from exc
+    except RunError as exc:  # its coordinate system or origin cannot be evaluated
+        raise RunError(exc.code, f"Maneuver {burn}: {exc.message}", span) from exc
     sc.rv = sc.rv.copy()
     sc.rv[3:6] += dv_inertial
     if vals.get("DecrementMass"):

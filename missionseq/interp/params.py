@@ -19,26 +19,35 @@ _CART = {"X": 0, "Y": 1, "Z": 2, "VX": 3, "VY": 4, "VZ": 5}
 
 
 def orbit_values(ref: ParamRef, t: np.ndarray, rv: np.ndarray, frames: FrameService) -> np.ndarray:
-    """Values (k,) of an orbit parameter for internal states ``rv`` (k,6) at TDB epochs ``t`` (k,)."""
-    from missionseq.frames.elements import orbit_parameter
+    """Values (k,) of an orbit parameter for internal states ``rv`` (k,6) at TDB epochs ``t`` (k,).
+
+    Frame-dependent parameters (``Sat.<CS>.X``, ``INC``, ``HX``, ...) use the state in the named
+    coordinate system (any origin and axes; ``INC``/``RAAN``/``AOP`` need a celestial-body origin
+    for μ); body-dependent ones (``Sat.<Body>.SMA``) and frame parameters given a body
+    (``Sat.Luna.INC``) use the state relative to the body in ICRF axes; ``Altitude`` of a flattened
+    body uses the body-fixed state (the ellipsoid is fixed in the body).
+    """
+    from missionseq.frames.elements import ORBIT_PARAMETERS, orbit_parameter
 
     info = SPACECRAFT_PARAMETERS[ref.name]
-    if info.dependency == "frame" and ref.dep not in frames.constants:
-        states = frames.from_internal(rv, t, ref.dep)
-        states = np.atleast_2d(states)
+    if info.dependency == "frame" and not frames.is_body(ref.dep):
+        states = np.atleast_2d(frames.from_internal(rv, t, ref.dep))
         if ref.name in _CART:
             return states[:, _CART[ref.name]]
-        mu = frames.origin_mu(ref.dep)
+        mu = frames.origin_mu(ref.dep) if ORBIT_PARAMETERS[ref.name].needs_mu else None
         return np.asarray(orbit_parameter(ref.name, states, mu), dtype=float)
     body = ref.dep
-    states = frames.relative_to_body(rv, t, body)
     c = frames.constants[body]
+    if ref.name == "Altitude":
+        states = frames.body_fixed(rv, t, body) if c["flattening"] else frames.relative_to_body(rv, t, body)
+        return np.asarray(orbit_parameter("Altitude", states, c["mu"], radius=c["radius"],
+                                          flattening=c["flattening"]), dtype=float)
+    states = frames.relative_to_body(rv, t, body)
     if ref.name in ("Periapsis", "Apoapsis"):
         return np.einsum("ij,ij->i", states[:, :3], states[:, 3:])
     if ref.name in _CART:
         return states[:, _CART[ref.name]]
-    kwargs = {"radius": c["radius"], "flattening": c["flattening"]} if ref.name == "Altitude" else {}
-    return np.asarray(orbit_parameter(ref.name, states, c["mu"], **kwargs), dtype=float)
+    return np.asarray(orbit_parameter(ref.name, states, c["mu"]), dtype=float)
 
 
 def read(ref: ParamRef, world: World, frames: FrameService):
