@@ -171,6 +171,18 @@ def _written(body) -> set[str]:
     return out
 
 
+def _nested_analyze(body):
+    for st in body:
+        if isinstance(st, A.AnalyzeBlock):
+            return st
+        for attr in ("body", "orelse"):
+            sub = getattr(st, attr, None)
+            found = _nested_analyze(sub) if isinstance(sub, tuple) else None
+            if found is not None:
+                return found
+    return None
+
+
 def _check_written(ex, s: A.AnalyzeBlock, items: list[OutputItem]) -> None:
     """A declared Variable, Array, String or burn the body never sets is a positioned error."""
     written = _written(s.body)
@@ -199,13 +211,16 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
                 and e.parts[0] in ex.world.spacecraft:
             P = ex.world.spacecraft[e.parts[0]].covariance
             repair_sc = e.parts[0]
-        else:
-            P = ex.value(e)
+        elif isinstance(e, A.Name) and len(e.parts) == 1 and e.dotted in ex.world.arrays:
+            P = ex.world.arrays[e.dotted]
             repair_sc = None
+        else:
+            raise RunError("R601", "Analyze Covariance must name a 6x6 Array or a spacecraft's "
+                                   "OrbitErrorCovariance (Sat2.OrbitErrorCovariance)", opt.value.span)
         span = opt.span
-        if P is None or isinstance(P, (str, list)) or np.shape(P) != (6, 6):
+        if P is None or np.shape(P) != (6, 6):
             raise RunError("R601", f"Analyze Covariance must be a 6x6 matrix (km, km/s), got "
-                                   f"{'nothing' if P is None else np.shape(P) or type(P).__name__}", span)
+                                   f"{'nothing' if P is None else 'shape ' + str(np.shape(P))}", span)
     else:
         P = ex.world.spacecraft[sc_name].covariance
         source, span, repair_sc = f"{sc_name}.OrbitErrorCovariance", s.spacecraft.span, sc_name
@@ -275,6 +290,9 @@ def run_analyze_block(ex, s: A.AnalyzeBlock) -> None:
     block = s.label or f"Analyze@{s.span.line}"
     run_label = block if count == 1 else f"{block}#{count}"
     sc_name = s.spacecraft.parts[0]
+    nested = _nested_analyze(s.body)
+    if nested is not None:
+        raise RunError("R602", "Analyze blocks cannot be nested (this one is inside another Analyze)", nested.span)
     items = _output_items(ex, s)
     _check_written(ex, s, items)
     P, cov_info = _input_covariance(ex, s, sc_name)

@@ -14,7 +14,7 @@ sample. It is a plain, picklable object so that process-pool and Dask workers ca
   compiling them; nothing is compiled per sample or per task;
 * :meth:`BlockPlanner.__call__` restores the entry world (a deep copy, so every sample starts from
   the same state whatever ran before it in that process), sets the spacecraft's EarthMJ2000Eq state
-  to ``x`` (km, km/s), runs the body with subscribers silent, and returns the outputs with the
+  to ``x`` (km, km/s), runs the body with every subscriber record dropped, and returns the outputs with the
   verdict of every ``Target``/``Optimize`` that ran inside (a solver that did not converge makes
   the sample *failed*, recorded and excluded from the statistics, never fatal).
 
@@ -107,6 +107,19 @@ def output_names(ex, items: list[OutputItem], values: list[NDArray[np.float64]])
     return names
 
 
+class _NullOutputs:
+    """The subscribers of a sample pass: every record is dropped (nothing is written)."""
+
+    def report(self, *args, **kwargs) -> None:
+        return None
+
+    def publish(self, *args, **kwargs) -> None:
+        return None
+
+    def close(self) -> None:
+        return None
+
+
 class BlockPlanner:
     """``f(x) -> SampleOutcome``: the ``Analyze`` body run from spacecraft state ``x``.
 
@@ -169,21 +182,19 @@ class BlockPlanner:
         from missionseq.interp.build import body_constants, collect
         from missionseq.interp.executor import Executor, RunContext
         from missionseq.interp.frames_adapter import FrameService
-        from missionseq.interp.outputs import OutputManager
 
         if self._attached is not None:
             res, frames = self._attached
         else:
             res = collect(self.checked)
             frames = FrameService(res, body_constants(res), self.ephemeris_factory)
-        # silent passes write nothing; a solver's own ReportFile (written after each solve) goes to a
-        # private scratch folder so workers never touch the run's output folder
+        # reports, ephemerides and plots go to a null sink; a solver's own ReportFile (written after
+        # each solve) goes to a private scratch folder, so workers never touch the output folder
         scratch = Path(tempfile.mkdtemp(prefix="missionseq-sample-"))
         weakref.finalize(self, shutil.rmtree, scratch, True)
-        ctx = RunContext(out_dir=scratch, quiet=True, progress=False, silent=True)
+        ctx = RunContext(out_dir=scratch, quiet=True, progress=False)
         world = copy.deepcopy(self.entry_world)
-        outputs = OutputManager(res, scratch, ctx, frames)
-        self._ex = Executor(res, world, frames, ctx, outputs)
+        self._ex = Executor(res, world, frames, ctx, _NullOutputs())
 
     # ---------------------------------------------------------------- one sample
     def __call__(self, x: NDArray[np.float64]) -> SampleOutcome:
@@ -203,7 +214,8 @@ class BlockPlanner:
         ctx.solver_results.clear()
         ctx.analysis_results.clear()
         ctx.__dict__["_saved_solutions"] = dict(self.solver_memory)
-        ctx.silent = True
+        # not silent, so solver blocks record their verdicts; the outputs are a null sink
+        ctx.silent = False
         try:
             ex.run(self.block.body)
         except StopMission:
