@@ -276,5 +276,17 @@ class FrameService:
         out = _rotated(np.broadcast_to(R, (k, 3, 3)), np.broadcast_to(v, (k, 3)))
         return out[0] if np.ndim(vec) == 1 else out
 
+    def inertial_thrust_direction(self, direction, t: float, cs: str) -> np.ndarray:
+        """A finite-burn thrust direction (3,) given in the axes of ``cs`` -> MJ2000Eq components.
+
+        Only for axes that do not rotate (:data:`INERTIAL_AXES`): the propagator then keeps the
+        direction fixed in inertial space, exactly as the script means. Rotating axes
+        (ObjectReferenced, BodyFixed) would need the rotation along the arc: RunError R313.
+        """
+        if not self.has_inertial_axes(cs):
+            raise RunError("R313", f"thrust directions in coordinate system {cs} ({self.spec(cs).axes} axes, which "
+                                   "rotate) are not supported; use Local axes (VNB/LVLH) or non-rotating axes")
+        return self.vector_to_internal(np.asarray(direction, dtype=float).reshape(3), t, cs)
+
 
 __all__ = ["EARTH_FRAME", "INERTIAL_AXES", "FrameService"]

@@ -354,3 +354,53 @@ def test_earth_only_script_does_not_load_the_ephemeris(tmp_path):
     assert results["status"] == "completed"
     (seg,) = read_oem(tmp_path / "out" / "E.oem")
     assert seg.metadata["REF_FRAME"] == "TDR" and seg.metadata["CENTER_NAME"] == "Earth"
+
+
+def _service(tmp_path, text: str):
+    from missionseq.ephem import DE421Ephemeris
+    from missionseq.interp.build import body_constants, collect, initial_world
+    from missionseq.interp.frames_adapter import FrameService
+    from missionseq.lang.checker import check
+    from missionseq.lang.parser import parse_file
+
+    script = tmp_path / "svc.mission"
+    script.write_text(text)
+    res = collect(check(parse_file(script)))
+    frames = FrameService(res, body_constants(res), DE421Ephemeris)
+    return frames, initial_world(res, frames)
+
+
+def test_conversions_and_parameters_are_vectorized_over_states_and_epochs(tmp_path):
+    from missionseq.interp.params import orbit_values
+    from missionseq.model.parameters import ParamRef
+
+    frames, _ = _service(tmp_path, SUN_EARTH_ROT + ESL1 + LUNA_CS + sat(LEO) + "BeginMissionSequence;\n")
+    rng = np.random.default_rng(7)
+    k = 40
+    t = 5.5e8 + np.sort(rng.uniform(0, 30 * DAY, k))
+    rv = np.hstack([rng.normal(0, 2e5, (k, 3)), rng.normal(0, 1, (k, 3))])
+    for cs in ("SunEarthRot", "L1Frame", "LunaMJ2000Eq", "EarthFixed", "EarthMJ2000Ec"):
+        many = frames.from_internal(rv, t, cs)
+        one = np.array([frames.from_internal(rv[i], t[i], cs) for i in range(k)])
+        assert many.shape == (k, 6) and np.allclose(many, one, rtol=1e-14, atol=1e-9), cs
+        assert np.allclose(frames.to_internal(many, t, cs), rv, rtol=1e-13, atol=1e-7), cs
+    for ref in (ParamRef("sc", "Sat", "Spacecraft", "VX", "SunEarthRot"),
+                ParamRef("sc", "Sat", "Spacecraft", "SMA", "Luna"),
+                ParamRef("sc", "Sat", "Spacecraft", "Altitude", "Earth")):
+        many = orbit_values(ref, t, rv, frames)
+        one = [orbit_values(ref, t[i:i + 1], rv[i:i + 1], frames)[0] for i in range(k)]
+        assert many.shape == (k,) and np.allclose(many, one, rtol=1e-13), ref.name
+
+
+def test_finite_burn_directions_rotate_only_for_non_rotating_axes(tmp_path):
+    from missionseq.lang.diagnostics import RunError
+
+    frames, _ = _service(tmp_path, SUN_EARTH_ROT + sat(LEO) + "BeginMissionSequence;\n")
+    eps = np.radians(23.43929111)
+    d_ec = np.array([0.3, -0.4, 0.5])
+    c, s = np.cos(eps), np.sin(eps)
+    d_eq = np.array([[1, 0, 0], [0, c, -s], [0, s, c]]) @ d_ec  # ecliptic -> equatorial
+    assert np.allclose(frames.inertial_thrust_direction(d_ec, 5.5e8, "EarthMJ2000Ec"), d_eq, atol=1e-15)
+    with pytest.raises(RunError) as exc:
+        frames.inertial_thrust_direction(d_ec, 5.5e8, "SunEarthRot")
+    assert exc.value.code == "R313"
