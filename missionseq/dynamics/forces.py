@@ -7,11 +7,13 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
+from missionseq.dynamics.gravity_field import GravityField
 from missionseq.ephem.constants import BodyConstants, body_constants
+from missionseq.kernels import srp as _srp
 from missionseq.dynamics.thrust import ThrustSpec
 from missionseq.kernels import rhs as _rhs
 
-__all__ = ["ForceModelSpec", "ChebTableLike", "build_model", "thrust_table"]
+__all__ = ["ForceModelSpec", "SRPSpec", "ChebTableLike", "build_model", "thrust_table", "table_bodies"]
 
 
 class ChebTableLike(Protocol):
@@ -22,6 +24,28 @@ class ChebTableLike(Protocol):
     t0: float
     seg_len: float
     coef: np.ndarray  # (nbody, nseg, 3, ncoef) km
+
+
+@dataclass(frozen=True)
+class SRPSpec:
+    """Spherical (cannonball) solar radiation pressure, GMAT's ``SRP = On`` with the defaults.
+
+    The spacecraft's Cr and SRP area (m^2) are given per run (``Propagator.start(srp=...)``).
+
+    Attributes
+    ----------
+    flux_w_m2 : float
+        Solar flux at ``au_km`` (GMAT ``Flux``, 1367 W/m^2).
+    au_km : float
+        Distance of that flux (GMAT ``Nominal_Sun``).
+    shadow_bodies : tuple of str or None
+        Occulting bodies of the conical shadow model; None: the central body, plus Luna when it
+        is a point mass of an Earth-centred model (the visible fraction is the minimum over them).
+    """
+
+    flux_w_m2: float = _srp.FLUX_W_M2
+    au_km: float = _srp.AU_KM
+    shadow_bodies: tuple[str, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -41,9 +65,12 @@ class ForceModelSpec:
         Stop with an impact error when a spacecraft is inside the central body or a point mass.
     error_control : str
         GMAT ErrorControl: 'RSSStep' (default), 'RSSState', 'LargestStep', 'LargestState', 'None'.
-    gravity_fields, srp
-        Reserved for spherical harmonics and SRP (their kernels are not wired yet: a non-empty
-        value raises ``NotImplementedError`` when the model is built).
+    gravity : GravityField or None
+        Spherical-harmonic field of the central body (Earth or Luna; GMAT models harmonics of
+        the central body only), from :func:`missionseq.dynamics.gravity_field.load_gravity_field`.
+        Its own ``mu`` is used for the central term too (as GMAT does).
+    srp : SRPSpec or None
+        Spherical SRP.
     """
 
     central_body: str = "Earth"
@@ -51,8 +78,8 @@ class ForceModelSpec:
     constants: dict[str, BodyConstants] = field(default_factory=dict)
     impact_check: bool = True
     error_control: str = "RSSStep"
-    gravity_fields: tuple = ()
-    srp: object | None = None
+    gravity: GravityField | None = None
+    srp: SRPSpec | None = None
 
     def __post_init__(self) -> None:
         if self.central_body in self.point_masses:
@@ -63,8 +90,20 @@ class ForceModelSpec:
         return self.constants[body] if body in self.constants else body_constants(body)
 
     def mu(self, body: str) -> float:
-        """GM of ``body``, km^3/s^2 (GMAT's default unless overridden in :attr:`constants`)."""
+        """GM of ``body``, km^3/s^2 (GMAT's default unless overridden in :attr:`constants`; the
+        central body's field ``mu`` when a harmonic field is given)."""
+        if body == self.central_body and self.gravity is not None and body not in self.constants:
+            return float(self.gravity.mu)
         return self._constants(body).mu
+
+    def shadow_bodies(self) -> tuple[str, ...]:
+        """Occulting bodies for SRP (see :class:`SRPSpec`)."""
+        if self.srp is None:
+            return ()
+        if self.srp.shadow_bodies is not None:
+            return tuple(self.srp.shadow_bodies)
+        extra = ("Luna",) if self.central_body == "Earth" and "Luna" in self.point_masses else ()
+        return (self.central_body, *extra)
 
     def radius(self, body: str) -> float:
         """Equatorial radius of ``body``, km (GMAT's default unless overridden)."""
@@ -103,25 +142,87 @@ def thrust_table(thrust: Sequence[Sequence[ThrustSpec] | None] | None, nsc: int,
     return np.ascontiguousarray(np.array(rows))
 
 
+def table_bodies(spec: ForceModelSpec) -> tuple[str, ...]:
+    """Bodies the Chebyshev table must hold (relative to the central body): the point masses,
+    the Sun for SRP and the SRP shadow bodies."""
+    out = list(spec.point_masses)
+    need = []
+    if spec.srp is not None:
+        need = ["Sun", *spec.shadow_bodies()]
+    for b in need:
+        if b != spec.central_body and b not in out:
+            out.append(b)
+    return tuple(out)
+
+
+def build_ext(spec: ForceModelSpec, tab_bodies: Sequence[str], orientation, sc_srp: np.ndarray | None,
+              nsc: int) -> tuple:
+    """The ``ext`` part of the kernel model (harmonics, SRP); see :mod:`missionseq.kernels.rhs`."""
+    ext = list(_rhs.empty_ext(nsc))
+    if spec.gravity is not None:
+        g = spec.gravity
+        if spec.central_body not in ("Earth", "Luna"):
+            raise ValueError(f"harmonic gravity needs Earth or Luna as central body, not {spec.central_body}")
+        if orientation is None:
+            raise ValueError("harmonic gravity needs the central body's orientation table")
+        ext[_rhs.X_GRAV] = 1
+        ext[_rhs.X_C] = np.ascontiguousarray(g.C, dtype=np.float64)
+        ext[_rhs.X_S] = np.ascontiguousarray(g.S, dtype=np.float64)
+        ext[_rhs.X_GMU] = float(g.mu)
+        ext[_rhs.X_GR] = float(g.radius)
+        ext[_rhs.X_GDEG] = int(g.degree)
+        ext[_rhs.X_GORD] = int(g.order)
+        if spec.central_body == "Earth":
+            ext[_rhs.X_ROT] = _rhs.ROT_EARTH
+            (ext[_rhs.X_ECOEF], ext[_rhs.X_ET0], ext[_rhs.X_ESEG], ext[_rhs.X_LEAP],
+             ext[_rhs.X_TTMU]) = orientation.kernel_args()
+            ext[_rhs.X_ECOEF] = np.ascontiguousarray(ext[_rhs.X_ECOEF], dtype=np.float64)
+        else:
+            ext[_rhs.X_ROT] = _rhs.ROT_MOON
+            ext[_rhs.X_MCOEF], ext[_rhs.X_MT0], ext[_rhs.X_MSEG] = orientation.kernel_args()
+            ext[_rhs.X_MCOEF] = np.ascontiguousarray(ext[_rhs.X_MCOEF], dtype=np.float64)
+        ext[_rhs.X_ET0] = float(ext[_rhs.X_ET0])
+        ext[_rhs.X_ESEG] = float(ext[_rhs.X_ESEG])
+        ext[_rhs.X_MT0] = float(ext[_rhs.X_MT0])
+        ext[_rhs.X_MSEG] = float(ext[_rhs.X_MSEG])
+        ext[_rhs.X_LEAP] = np.ascontiguousarray(ext[_rhs.X_LEAP], dtype=np.float64)
+        ext[_rhs.X_TTMU] = np.ascontiguousarray(ext[_rhs.X_TTMU], dtype=np.float64)
+    if spec.srp is not None:
+        if spec.central_body == "Sun":
+            raise ValueError("SRP with the Sun as central body is not supported")
+        tb = list(tab_bodies)
+        ext[_rhs.X_SRP] = 1
+        ext[_rhs.X_FLUX] = float(spec.srp.flux_w_m2)
+        ext[_rhs.X_AU] = float(spec.srp.au_km)
+        ext[_rhs.X_SUN] = tb.index("Sun")
+        sh = spec.shadow_bodies()
+        ext[_rhs.X_SHTAB] = np.array([-1 if b == spec.central_body else tb.index(b) for b in sh], dtype=np.int64)
+        ext[_rhs.X_SHRAD] = np.array([spec.radius(b) for b in sh], dtype=np.float64)
+        ext[_rhs.X_RSUN] = float(spec.radius("Sun"))
+        if sc_srp is None:
+            raise ValueError("SRP needs each spacecraft's (Cr, area_m2)")
+        ext[_rhs.X_SCSRP] = np.ascontiguousarray(np.asarray(sc_srp, dtype=np.float64).reshape(nsc, 2))
+    return tuple(ext)
+
+
 def build_model(spec: ForceModelSpec, table: ChebTableLike | None,
-                thr: np.ndarray | None = None) -> tuple:
+                thr: np.ndarray | None = None, orientation=None, sc_srp: np.ndarray | None = None,
+                nsc: int = 1) -> tuple:
     """Assemble the kernel ``model`` tuple for ``spec`` with ephemeris ``table``.
 
-    ``table`` must hold every point mass relative to the central body (it may be None when there
-    are no point masses). ``thr`` is a thruster table from :func:`thrust_table`.
+    ``table`` must hold the bodies of :func:`table_bodies` relative to the central body (it may
+    be None when there are none). ``thr`` is a thruster table from :func:`thrust_table`;
+    ``orientation`` the central body's orientation table (harmonics); ``sc_srp`` (nsc, 2) the
+    spacecraft's Cr and SRP area (m^2).
     """
-    if spec.gravity_fields:
-        raise NotImplementedError("spherical-harmonic gravity is not wired into the propagator yet")
-    if spec.srp is not None:
-        raise NotImplementedError("solar radiation pressure is not wired into the propagator yet")
     npm = len(spec.point_masses)
-    if npm:
+    if table_bodies(spec):
         if table is None:
             raise ValueError("point masses need an ephemeris table")
         if table.center != spec.central_body:
             raise ValueError(f"ephemeris table centred on {table.center}, force model on {spec.central_body}")
         tab_bodies = list(table.bodies)
-        missing = [b for b in spec.point_masses if b not in tab_bodies]
+        missing = [b for b in table_bodies(spec) if b not in tab_bodies]
         if missing:
             raise ValueError(f"ephemeris table lacks {missing}")
         cheb = np.ascontiguousarray(table.coef, dtype=np.float64)
@@ -143,4 +244,6 @@ def build_model(spec: ForceModelSpec, table: ChebTableLike | None,
         thr = np.zeros((0, _rhs.NTHR))
     return (float(spec.mu(spec.central_body)), float(rad_c), pm_mu, pm_tab, pm_rad, cheb, t0, seg,
             np.ascontiguousarray(thr, dtype=np.float64), np.zeros((max(nb, 1), 3)),
-            np.zeros((max(nb, 1), 3)), np.zeros(_rhs.NWORK))
+            np.zeros((max(nb, 1), 3)), np.zeros(_rhs.NWORK),
+            build_ext(spec, table.bodies if table is not None else (), orientation, sc_srp, nsc)
+            if (spec.gravity is not None or spec.srp is not None) else None)

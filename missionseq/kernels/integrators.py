@@ -90,7 +90,7 @@ def _error_norm(err, y0, y1, nsc, nd, err_ctrl):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr,
-            wr, wv, wk, k, ytmp, y1, err):
+            wr, wv, wk, ext, k, ytmp, y1, err):
     """One raw Runge-Kutta step of size ``h`` from ``(t, y)`` with ``f0 = f(t, y)`` given.
 
     Fills ``y1`` with the propagated solution and ``err`` with the error estimate.
@@ -109,7 +109,7 @@ def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0
                 for q in range(n):
                     ytmp[q] += ha * k[j, q]
         rhs_core(t + c[i] * h, ytmp, k[i], nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg,
-                 thr, wr, wv, wk)
+                 thr, wr, wv, wk, ext)
     for q in range(n):
         acc = 0.0
         ea = 0.0
@@ -187,6 +187,7 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
     wr = model[9]
     wv = model[10]
     wk = model[11]
+    ext = model[12]
     n = y.shape[0]
     s = b.shape[0]
     k = np.empty((s, n))
@@ -196,7 +197,7 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
     f0 = np.empty(n)
     direction = 1.0 if t_end >= t else -1.0
     h = abs(h)
-    rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk)
+    rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext)
     if record:
         out_t[0] = t
         for q in range(n):
@@ -223,7 +224,7 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
                 h_try = remaining
                 final = True
             rk_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0,
-                    cheb_seg, thr, wr, wv, wk, k, ytmp, y1, err)
+                    cheb_seg, thr, wr, wv, wk, ext, k, ytmp, y1, err)
             if err_ctrl == ERR_NONE:
                 h_next = h
                 break
@@ -258,7 +259,7 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
             y[q] = y1[q]
         h = h_next
         nsteps += 1
-        rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk)
+        rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext)
         if record:
             out_t[nsteps] = t
             for q in range(n):

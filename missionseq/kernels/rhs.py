@@ -3,7 +3,7 @@
 Everything here is ``@njit(cache=True)`` on plain floats and arrays. The force model is handed to
 the kernels as one tuple ``model`` (built by :func:`missionseq.dynamics.assembly.build_model`):
 
-``model = (mu_c, rad_c, pm_mu, pm_tab, pm_rad, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk)``
+``model = (mu_c, rad_c, pm_mu, pm_tab, pm_rad, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext)``
 
 ===========  ==========================  ====================================================
 mu_c         float                       central body GM, km^3/s^2
@@ -17,6 +17,7 @@ cheb_seg     float                       segment length, s
 thr          float64[nthr, NTHR]         active thrusters (columns ``T_*`` below)
 wr, wv       float64[nb, 3]              work space for body positions / velocities
 wk           float64[NWORK]              scratch space of the right-hand side
+ext          tuple or None               central-body harmonics and SRP (``X_*`` indices)
 ===========  ==========================  ====================================================
 
 State layout: for ``nsc`` spacecraft the flat state holds ``nd`` numbers per spacecraft,
@@ -33,7 +34,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
+
+from missionseq.kernels.gravity import harmonic_accel
+from missionseq.kernels.orientation import earth_rotation, moon_rotation
+from missionseq.kernels.srp import conical_shadow_fraction, srp_accel
 
 
 # thruster table columns
@@ -167,15 +173,148 @@ def _thrust_accel(sc, x, m, thr, wr, wv, out, tmp):
     return mdot
 
 
+# ``ext`` = model[12]: harmonic gravity of the central body and spherical SRP (see
+# missionseq.dynamics.forces.build_model). Indices:
+X_GRAV, X_C, X_S, X_GMU, X_GR, X_GDEG, X_GORD, X_ROT = 0, 1, 2, 3, 4, 5, 6, 7
+X_ECOEF, X_ET0, X_ESEG, X_LEAP, X_TTMU, X_MCOEF, X_MT0, X_MSEG = 8, 9, 10, 11, 12, 13, 14, 15
+X_SRP, X_FLUX, X_AU, X_SUN, X_SHTAB, X_SHRAD, X_SCSRP, X_RSUN = 16, 17, 18, 19, 20, 21, 22, 23
+X_EA, X_ROTM, X_ROTD, X_DADR, X_T1, X_T2, X_T3, X_T4, X_T5 = 24, 25, 26, 27, 28, 29, 30, 31, 32
+ROT_EARTH = 1
+ROT_MOON = 2
+
+
+@njit(cache=True)
+def _body_rotation(t, ext):
+    """ICRF -> central-body-fixed rotation into ext[X_ROTM] (and its rate into ext[X_ROTD])."""
+    if ext[X_ROT] == ROT_EARTH:
+        earth_rotation(ext[X_ECOEF], ext[X_ET0], ext[X_ESEG], ext[X_LEAP], ext[X_TTMU], t,
+                       ext[X_ROTM], ext[X_ROTD])
+    else:
+        moon_rotation(ext[X_MCOEF], ext[X_MT0], ext[X_MSEG], t, ext[X_ROTM], ext[X_ROTD])
+
+
+@njit(cache=True, error_model="numpy")
+def _ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
+    """Harmonic and SRP accelerations of spacecraft ``s`` into ext[X_EA]; their partials are
+    added to the gravity gradient ``wk[G0:G0+9]`` when ``want_stm``."""
+    ea = ext[X_EA]
+    ea[0] = 0.0
+    ea[1] = 0.0
+    ea[2] = 0.0
+    D = ext[X_DADR]
+    if grav_on:
+        Rm = ext[X_ROTM]
+        rbf = ext[X_T1]
+        abf = ext[X_T2]
+        for i in range(3):
+            rbf[i] = Rm[i, 0] * y[o] + Rm[i, 1] * y[o + 1] + Rm[i, 2] * y[o + 2]
+        harmonic_accel(rbf, ext[X_GMU], ext[X_GR], ext[X_C], ext[X_S], ext[X_GDEG], ext[X_GORD],
+                       abf, D, want_stm)
+        for i in range(3):
+            ea[i] += Rm[0, i] * abf[0] + Rm[1, i] * abf[1] + Rm[2, i] * abf[2]
+        if want_stm:
+            # G_icrf = R^T G_bf R
+            for i in range(3):
+                for j in range(3):
+                    acc = 0.0
+                    for p in range(3):
+                        for q in range(3):
+                            acc += Rm[p, i] * D[p, q] * Rm[q, j]
+                    wk[G0 + 3 * i + j] += acc
+    if srp_on:
+        b = ext[X_SUN]
+        rsc = ext[X_T5]
+        rsun = ext[X_T3]
+        rocc = ext[X_T4]
+        d = ext[X_T1]
+        for i in range(3):
+            rsc[i] = y[o + i]
+            rsun[i] = wr[b, i]
+            d[i] = rsc[i] - rsun[i]
+        nu = 1.0
+        shtab = ext[X_SHTAB]
+        shrad = ext[X_SHRAD]
+        for k in range(shtab.shape[0]):
+            bk = shtab[k]
+            for i in range(3):
+                rocc[i] = 0.0 if bk < 0 else wr[bk, i]
+            f = conical_shadow_fraction(rsc, rsun, rocc, ext[X_RSUN], shrad[k])
+            if f < nu:
+                nu = f
+        if nu > 0.0:
+            sp = ext[X_SCSRP]
+            a = ext[X_T2]
+            srp_accel(d, sp[s, 0], sp[s, 1], y[o + 6], ext[X_FLUX], ext[X_AU], nu, a, D, want_stm)
+            ea[0] += a[0]
+            ea[1] += a[1]
+            ea[2] += a[2]
+            if want_stm:
+                for i in range(3):
+                    for j in range(3):
+                        wk[G0 + 3 * i + j] += D[i, j]
+
+
+def ext_prepare(t, ext):
+    """Per-epoch set-up of the ``ext`` terms; returns ``(grav_on, srp_on)``.
+
+    Compiled by type: with ``ext = None`` (no harmonics, no SRP) it is the constant
+    ``(False, False)`` and the extra terms vanish from the compiled right-hand side.
+    """
+    raise NotImplementedError("only callable from compiled code")
+
+
+def ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
+    """Harmonic + SRP acceleration (km/s^2) of spacecraft ``s`` as three floats (see
+    :func:`_ext_accel`); zero when ``ext`` is None."""
+    raise NotImplementedError("only callable from compiled code")
+
+
+@overload(ext_prepare, jit_options={"cache": True})
+def _ol_ext_prepare(t, ext):
+    if isinstance(ext, types.NoneType):
+        def impl(t, ext):
+            return False, False
+    else:
+        def impl(t, ext):
+            grav_on = ext[X_GRAV] > 0
+            srp_on = ext[X_SRP] > 0
+            if grav_on:
+                _body_rotation(t, ext)
+            return grav_on, srp_on
+    return impl
+
+
+@overload(ext_accel, jit_options={"cache": True})
+def _ol_ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
+    if isinstance(ext, types.NoneType):
+        def impl(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
+            return 0.0, 0.0, 0.0
+    else:
+        def impl(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
+            _ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk)
+            ea = ext[X_EA]
+            return ea[0], ea[1], ea[2]
+    return impl
+
+
+def empty_ext(nsc: int = 1) -> tuple:
+    """An ``ext`` tuple with harmonics and SRP off (the array shapes fix numba's types)."""
+    return (0, np.zeros((1, 1)), np.zeros((1, 1)), 0.0, 1.0, 0, 0, 0,
+            np.zeros((1, 1, 3, 1)), 0.0, 1.0, np.full(1, -np.inf), np.zeros(1), np.zeros((1, 3, 1)), 0.0, 1.0,
+            0, 0.0, 1.0, 0, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((max(nsc, 1), 2)), 0.0,
+            np.zeros(3), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3),
+            np.zeros(3), np.zeros(3), np.zeros(3))
+
+
 @njit(cache=True)
 def rhs(t, y, dy, nsc, nd, model):
     """Time derivative of the stacked state ``y`` (nsc*nd,) into ``dy`` at TDB ``t`` (s)."""
     rhs_core(t, y, dy, nsc, nd, model[0], model[2], model[3], model[5], model[6], model[7],
-             model[8], model[9], model[10], model[11])
+             model[8], model[9], model[10], model[11], model[12])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk):
+def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext):
     """:func:`rhs` with the model unpacked (the integrators call this: taking the arrays from the
     tuple once per integration, not once per evaluation, avoids reference-count traffic)."""
     npm = pm_mu.shape[0]
@@ -187,6 +326,7 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
                 want_vel = True
         _bodies_eval(t, cheb, cheb_t0, cheb_seg, wr, wv, want_vel)
     want_stm = nd == ND_STM
+    grav_on, srp_on = ext_prepare(t, ext)
     for s in range(nsc):
         o = s * nd
         x = y[o]
@@ -238,6 +378,11 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
             wk[G0 + 7] = wk[G0 + 5]
             for q in range(18):
                 wk[TR0 + q] = 0.0  # thrust partials Tr (9) and Tv (9)
+        if grav_on or srp_on:
+            ex, ey, ez = ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk)
+            ax += ex
+            ay += ey
+            az += ez
         mdot = 0.0
         has_thrust = False
         for k in range(nthr):

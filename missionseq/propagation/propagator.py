@@ -14,7 +14,7 @@ from typing import Callable, Protocol, Sequence
 import numpy as np
 from scipy.optimize import brentq
 
-from missionseq.dynamics.forces import ChebTableLike, build_model, thrust_table
+from missionseq.dynamics.forces import ChebTableLike, build_model, table_bodies, thrust_table
 from missionseq.dynamics.thrust import ThrustSpec
 from missionseq.kernels import integrators as _k
 from missionseq.kernels.rhs import ND_PLAIN, ND_STM, body_states, body_distance
@@ -95,23 +95,39 @@ class Propagator:
         self.spec = spec
         fm = spec.force_model
         self.t_span = (min(t_span), max(t_span)) if t_span is not None else (-np.inf, np.inf)
-        if table is None and fm.point_masses:
+        need = table_bodies(fm)
+        if table is None and need:
             if ephem is None or t_span is None:
-                raise ValueError("a force model with point masses needs an ephemeris and a t_span")
-            table = ephem.table(list(fm.point_masses), fm.central_body, self.t_span[0], self.t_span[1])
+                raise ValueError("a force model with point masses or SRP needs an ephemeris and a t_span")
+            table = ephem.table(list(need), fm.central_body, self.t_span[0], self.t_span[1])
         self.table = table
         self._table_bodies = tuple(table.bodies) if table is not None else ()
+        self.orientation = None
+        if fm.gravity is not None:
+            if t_span is None:
+                raise ValueError("harmonic gravity needs a t_span (for the orientation table)")
+            from missionseq.kernels.orientation import EarthOrientationTable, MoonOrientationTable
+            if fm.central_body == "Earth":
+                self.orientation = EarthOrientationTable.build(self.t_span[0], self.t_span[1])
+            elif fm.central_body == "Luna":
+                if ephem is None:
+                    raise ValueError("lunar harmonics need the ephemeris (librations)")
+                self.orientation = MoonOrientationTable.build(self.t_span[0], self.t_span[1], ephem)
         a, b, e, c, order = tableau(spec.integrator.type)
         self._tab = (np.ascontiguousarray(a), b, e, c, order)
         self._err_ctrl = ERROR_CONTROL[fm.error_control]
-        self._base_model = build_model(fm, table)
+        self._base_model = self.model(None, 1, np.ones((1, 2)))
 
     # ----------------------------------------------------------------------------------------
-    def model(self, thrust: Sequence[Sequence[ThrustSpec] | None] | None, nsc: int) -> tuple:
-        """Kernel model tuple with the thruster table for ``thrust`` (one list per spacecraft)."""
-        thr = thrust_table(thrust, nsc, self._table_bodies, self.spec.force_model.central_body)
-        m = self._base_model
-        return m[:8] + (thr, np.zeros_like(m[9]), np.zeros_like(m[10]), np.zeros_like(m[11]))
+    def model(self, thrust: Sequence[Sequence[ThrustSpec] | None] | None, nsc: int,
+              srp: np.ndarray | None = None) -> tuple:
+        """Kernel model tuple for ``nsc`` spacecraft with the thrusters ``thrust`` (one list per
+        spacecraft) and SRP parameters ``srp`` (nsc, 2): Cr and area (m^2)."""
+        fm = self.spec.force_model
+        thr = thrust_table(thrust, nsc, self._table_bodies, fm.central_body)
+        if fm.srp is not None and srp is None:
+            raise ValueError("the force model has SRP: give each spacecraft's (Cr, area_m2) as srp=")
+        return build_model(fm, self.table, thr, self.orientation, srp, nsc)
 
     def body_states(self, body: str, t: np.ndarray) -> np.ndarray:
         """States (k, 6) of ``body`` relative to the central body at epochs ``t`` (k,)."""
@@ -129,7 +145,7 @@ class Propagator:
 
     def start(self, t0: float, states: np.ndarray, masses: np.ndarray | None = None,
               thrust: Sequence[Sequence[ThrustSpec] | None] | None = None, stm: bool = False,
-              mass_limits: np.ndarray | None = None) -> "Run":
+              mass_limits: np.ndarray | None = None, srp: np.ndarray | None = None) -> "Run":
         """Start a run of ``n`` spacecraft at ``t0`` (TDB s).
 
         Parameters
@@ -146,6 +162,8 @@ class Propagator:
             Smallest allowed mass (kg) per spacecraft (total mass minus the usable fuel);
             falling below raises :class:`MassDepletedError`. Default 0: the total mass must
             stay positive (``-inf`` disables the check).
+        srp : (n, 2), optional
+            Cr and SRP area (m^2) of each spacecraft (needed when the force model has SRP).
         """
         states = np.atleast_2d(np.asarray(states, dtype=float))
         n = states.shape[0]
@@ -159,10 +177,11 @@ class Propagator:
         if stm:
             y[:, 7:] = np.eye(6).reshape(36)
         lim = np.zeros(n) if mass_limits is None else np.asarray(mass_limits, float).reshape(n)
-        return Run(self, float(t0), y.reshape(-1), n, nd, thrust, lim)
+        return Run(self, float(t0), y.reshape(-1), n, nd, thrust, lim, srp)
 
     def propagate_many(self, t0: float, states: np.ndarray, t1: float, masses: np.ndarray | None = None,
-                       thrust: Sequence[ThrustSpec] | None = None, stm: bool = False
+                       thrust: Sequence[ThrustSpec] | None = None, stm: bool = False,
+                       srp: tuple[float, float] | None = None
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """Propagate many independent single-spacecraft states (m, 6) from ``t0`` to ``t1`` in one
         compiled call (sigma points, samples, finite-difference columns). Each trajectory has its
@@ -180,7 +199,7 @@ class Propagator:
         ys[:, 6] = 1.0 if masses is None else np.asarray(masses, float)
         if stm:
             ys[:, 7:] = np.eye(6).reshape(36)
-        model = self.model([thrust] if thrust else None, 1)
+        model = self.model([thrust] if thrust else None, 1, None if srp is None else np.array([srp], float))
         ig = self.spec.integrator
         a, b, e, c, order = self._tab
         st = _k.integrate_batch(a, b, e, c, order, float(t0), ys, ig.initial_step, float(t1), nd, model,
@@ -197,7 +216,8 @@ class Run:
     """A propagation in progress (created by :meth:`Propagator.start`)."""
 
     def __init__(self, prop: Propagator, t: float, y: np.ndarray, n: int, nd: int,
-                 thrust: Sequence[Sequence[ThrustSpec] | None] | None, mass_limits: np.ndarray) -> None:
+                 thrust: Sequence[Sequence[ThrustSpec] | None] | None, mass_limits: np.ndarray,
+                 srp: np.ndarray | None = None) -> None:
         self.prop = prop
         self.t = t
         self.y = y
@@ -205,6 +225,7 @@ class Run:
         self.nd = nd
         self.h = prop.spec.integrator.initial_step
         self.mass_limits = mass_limits
+        self.srp = None if srp is None else np.asarray(srp, float).reshape(n, 2)
         self.set_thrust(thrust)
 
     # -- state access -------------------------------------------------------------------------
@@ -228,7 +249,7 @@ class Run:
     def set_thrust(self, thrust: Sequence[Sequence[ThrustSpec] | None] | None) -> None:
         """Switch the active thrusters (BeginFiniteBurn / EndFiniteBurn between advances)."""
         self.thrust = thrust
-        self.model = self.prop.model(thrust, self.n)
+        self.model = self.prop.model(thrust, self.n, self.srp)
 
     def set_states(self, states: np.ndarray | None = None, masses: np.ndarray | None = None) -> None:
         """Overwrite states (n, 6) and/or masses (n,) (an impulsive burn, a solver variable)."""
