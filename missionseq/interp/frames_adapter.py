@@ -206,7 +206,8 @@ class FrameService:
         if not self.is_body(origin):
             kind = self.res.type_of(origin) if origin in self.res.checked.objects else "point"
             raise ValueError(f"coordinate system {cs} has origin {origin} (a {kind}), which has no gravitational "
-                             "parameter: Keplerian elements need a celestial-body origin; give X, Y, Z, VX, VY, VZ")
+                             "parameter: Keplerian elements (and INC, RAAN, AOP in it) need a celestial-body origin; "
+                             "give X, Y, Z, VX, VY, VZ")
         return self.constants[origin]["mu"]
 
     def _origin_state(self, origin: str, t) -> np.ndarray:
