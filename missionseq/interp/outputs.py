@@ -83,9 +83,9 @@ class OutputManager:
         for rf, refs in self._add_refs.items():
             if refs and on.get(rf, True) and self.res.get(rf, "WriteReport", True):
                 names = [text for text, _ref in refs]
-                for i, t in enumerate(samples_t):
-                    vals = self._values_at(world, [r for _t, r in refs], t, {k: v[i] for k, v in samples_rv.items()})
-                    self.writer(rf).write_row(vals, names=names)
+                cols = self._columns(world, [r for _t, r in refs], samples_t, samples_rv)
+                for i in range(len(samples_t)):
+                    self.writer(rf).write_row([c[i] for c in cols], names=names)
         for ef in self.ephemeris_files:
             sc = self.res.get(ef, "Spacecraft")
             if on.get(ef, True) and sc in samples_rv:
@@ -103,13 +103,11 @@ class OutputManager:
             xrefs = sp.get((p, "XVariable"), [])
             if not xrefs:
                 continue
-            xref = xrefs[0][1]
             yrefs = dict(sp.get((p, "YVariables"), []))
-            for i, t in enumerate(samples_t):
-                state = {k: v[i] for k, v in samples_rv.items()}
-                xs.append(self._values_at(world, [xref], t, state)[0])
-                for k, r in yrefs.items():
-                    ys[k].append(self._values_at(world, [r], t, state)[0])
+            cols = self._columns(world, [xrefs[0][1], *yrefs.values()], samples_t, samples_rv)
+            xs.extend(cols[0])
+            for k, c in zip(yrefs, cols[1:]):
+                ys[k].extend(c)
         for ov in self.orbit_views:
             if not on.get(ov, True):
                 continue
@@ -119,6 +117,36 @@ class OutputManager:
                     cs = str(self.res.get(ov, "CoordinateSystem"))
                     local = np.atleast_2d(self.frames.from_internal(rv, samples_t, cs))
                     tracks.setdefault(sc, []).extend(local[:, :3])
+
+    def _columns(self, world, refs, samples_t: np.ndarray, samples_rv: dict[str, np.ndarray]) -> list:
+        """Values of each parameter at every sample: vectorized for orbit parameters, epochs and
+        elapsed time of the propagated spacecraft, step by step for anything else."""
+        from missionseq.interp.params import SECONDS_PER_DAY, orbit_values
+        from missionseq.model.parameters import SPACECRAFT_PARAMETERS
+        from missionseq.time import from_tdb
+
+        t = np.asarray(samples_t, dtype=float)
+        cols: list = []
+        for ref in refs:
+            name = getattr(ref, "name", "")
+            info = SPACECRAFT_PARAMETERS.get(name) if ref is not None and ref.kind == "sc" else None
+            if info is not None and ref.owner in samples_rv:
+                if name in ("ElapsedSecs", "ElapsedDays"):
+                    origin = world.elapsed_origin.get(ref.owner, float(t[0]) if len(t) else 0.0)
+                    cols.append(list((t - origin) / (SECONDS_PER_DAY if name == "ElapsedDays" else 1.0)))
+                    continue
+                if name.endswith("ModJulian"):
+                    cols.append(list(np.atleast_1d(from_tdb(t, name))))
+                    continue
+                if name.endswith("Gregorian"):
+                    cols.append([from_tdb(float(x), name) for x in t])
+                    continue
+                if info.dependency != "none":
+                    cols.append(list(orbit_values(ref, t, samples_rv[ref.owner], self.frames)))
+                    continue
+            cols.append([self._values_at(world, [ref], ti, {k: v[i] for k, v in samples_rv.items()})[0]
+                         for i, ti in enumerate(t)])
+        return cols
 
     def _values_at(self, world, refs, t, states: dict[str, np.ndarray]):
         saved = {}

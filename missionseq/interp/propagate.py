@@ -368,12 +368,15 @@ class PropagationService:
                                                             float(tv.get("Temperature", 20.0)) / float(tv.get("RefTemperature", 20.0) or 1.0))
                     axes = str(res.get(t, "Axes"))
                     cs = str(res.get(t, "CoordinateSystem"))
-                    if cs not in ("Local", "EarthMJ2000Eq", "EarthICRF"):
-                        raise RunError("R313", f"thruster {t}: directions in coordinate system {cs} are not "
-                                               "supported yet; use Local axes", span)
-                    lst.append(ThrustSpec(direction=(float(f("ThrustDirection1")), float(f("ThrustDirection2")),
-                                                     float(f("ThrustDirection3"))),
-                                          axes="MJ2000Eq" if cs != "Local" else axes, thrust_n=thrust_n, isp_s=isp,
+                    direction = (float(f("ThrustDirection1")), float(f("ThrustDirection2")),
+                                 float(f("ThrustDirection3")))
+                    if cs != "Local":  # components in a (non-rotating) coordinate system's axes
+                        try:
+                            direction = tuple(self.ex.frames.inertial_thrust_direction(direction, sc.epoch, cs))
+                        except RunError as exc:
+                            raise RunError(exc.code, f"thruster {t}: {exc.message}", span) from exc
+                        axes = "MJ2000Eq"
+                    lst.append(ThrustSpec(direction=direction, axes=axes, thrust_n=thrust_n, isp_s=isp,
                                           origin=str(res.get(t, "Origin")), duty_cycle=float(f("DutyCycle")),
                                           scale_factor=float(f("ThrustScaleFactor")),
                                           decrement_mass=bool(res.get(t, "DecrementMass")),
