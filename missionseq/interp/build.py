@@ -171,6 +171,13 @@ def initial_world(res: Resources, frames) -> World:
         for k, val in res.values[n].items():
             if isinstance(val, (int, float, bool)):
                 fields[(n, k)] = val
+    # GMAT attaches a *copy* of each thruster to the spacecraft: its fields live under "Sat.Thruster"
+    for name, state in sc.items():
+        for hw in state.thrusters:
+            for k, val in res.values[hw].items():
+                own = res.values[name].get(f"{hw}.{k}", val)
+                if isinstance(own, (int, float, bool)):
+                    fields[(hardware_key(name, hw), k)] = own
     subs = {n: True for n in checked.of_type("ReportFile", "EphemerisFile", "XYPlot", "OrbitView")}
     world = World(sc, variables, arrays, strings, fields, subs)
     # from now on spacecraft points follow the world (solver passes replace world.spacecraft)
@@ -197,6 +204,11 @@ def _spacecraft_order(res: Resources) -> list[str]:
         done.extend(ready)
         pending = [n for n in pending if n not in ready]
     return done
+
+
+def hardware_key(spacecraft: str, hardware: str) -> str:
+    """Key of a spacecraft's own copy of attached hardware in :attr:`World.fields`."""
+    return f"{spacecraft}.{hardware}"
 
 
 def _hardware(res: Resources, sc: str, types: tuple[str, ...]) -> list[str]:

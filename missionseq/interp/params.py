@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from missionseq.interp.frames_adapter import FrameService
+from missionseq.interp.build import hardware_key
 from missionseq.interp.world import World
 from missionseq.lang.diagnostics import RunError
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
@@ -71,7 +72,7 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         sc = world.spacecraft[ref.owner]
         if ref.name == "FuelMass" and ref.sub in sc.tanks:
             return sc.tanks[ref.sub].fuel_mass
-        return float(world.fields[(ref.sub, ref.name)])
+        return float(world.fields[(hardware_key(ref.owner, ref.sub), ref.name)])
     # spacecraft parameter
     sc = world.spacecraft[ref.owner]
     name = ref.name
@@ -118,7 +119,7 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
         if ref.name == "FuelMass" and ref.sub in sc.tanks:
             sc.tanks[ref.sub].fuel_mass = float(value)
         else:
-            world.fields[(ref.sub, ref.name)] = float(value)
+            world.fields[(hardware_key(ref.owner, ref.sub), ref.name)] = float(value)
     elif k == "sc" and ref.name in _CART:
         sc = world.spacecraft[ref.owner]
         local = frames.from_internal(sc.rv, sc.epoch, ref.dep).copy()

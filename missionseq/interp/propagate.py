@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from missionseq.interp.build import hardware_key
 from missionseq.interp.params import SECONDS_PER_DAY, orbit_values
 from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import RunError
@@ -352,7 +353,8 @@ class PropagationService:
             lst = []
             for burn in sc.active_burns:
                 for t in self._burn_thrusters(burn, sc, span):
-                    f = lambda k: fields.get((t, k), res.get(t, k))  # noqa: E731
+                    own = hardware_key(sc.name, t)
+                    f = lambda k: fields.get((own, k), res.get(t, k))  # noqa: E731
                     if res.type_of(t) == "ElectricThruster":
                         power = self._power_w(sc)
                         thrust_n, isp = electric_thrust(str(res.get(t, "ThrustModel")),
