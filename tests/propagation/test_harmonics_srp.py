@@ -1,0 +1,127 @@
+"""Central-body harmonics and SRP wired into the propagator, against scipy DOP853 on right-hand
+sides written here from textbook formulas (J2 in body-fixed axes; cannonball SRP)."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from missionseq.dynamics.forces import SRPSpec
+from missionseq.dynamics.gravity_field import GravityField
+from missionseq.ephem import DE421Ephemeris
+from missionseq.propagation import ForceModelSpec, IntegratorSpec, Propagator, PropagatorSpec
+
+T0 = (2458484.5 - 2451545.0) * 86400.0
+MU = 398600.4415
+RE = 6378.1363
+J2 = 1.0826269e-3
+
+
+def j2_field() -> GravityField:
+    C = np.zeros((3, 3))
+    S = np.zeros((3, 3))
+    C[2, 0] = -J2 / np.sqrt(5.0)  # fully normalised C20
+    return GravityField("J2", MU, RE, C, S, 2, 0)
+
+
+def test_j2_in_body_fixed_axes_against_scipy():
+    fm = ForceModelSpec("Earth", gravity=j2_field())
+    t1 = T0 + 86400.0
+    prop = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-12), fm), None, (T0, t1))
+    y0 = np.array([7000.0, 0.0, 1000.0, 0.0, 6.7, 3.8])
+    res = prop.start(T0, y0).advance(t1)
+    orient = prop.orientation
+
+    def f(t, y):
+        R, _ = orient.rotation(t)
+        rb = R @ y[:3]
+        x, yy, z = rb
+        r = np.linalg.norm(rb)
+        k = 1.5 * J2 * MU * RE**2 / r**5
+        abf = -k * np.array([x * (1 - 5 * z * z / r**2), yy * (1 - 5 * z * z / r**2), z * (3 - 5 * z * z / r**2)])
+        a = -MU * y[:3] / np.linalg.norm(y[:3]) ** 3 + R.T @ abf
+        return np.r_[y[3:], a]
+
+    ref = solve_ivp(f, (T0, t1), y0, method="DOP853", rtol=1e-12, atol=1e-10).y[:, -1]
+    assert np.linalg.norm(res.states[0, :3] - ref[:3]) < 1e-3  # km
+    # J2 does act: the two-body answer is kilometres away
+    kep = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-12), ForceModelSpec("Earth"))).start(T0, y0).advance(t1)
+    assert np.linalg.norm(kep.states[0, :3] - ref[:3]) > 10.0
+
+
+def test_srp_cannonball_against_scipy():
+    eph = DE421Ephemeris()
+    fm = ForceModelSpec("Earth", ("Sun",), srp=SRPSpec())
+    t1 = T0 + 5 * 86400.0
+    prop = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-12), fm), eph, (T0, t1))
+    y0 = np.array([200000.0, 250000.0, 50000.0, -0.6, 0.5, 0.1])  # far out: no eclipse
+    cr, area, mass = 1.8, 4.0, 14.0
+    res = prop.start(T0, y0, [mass], srp=[[cr, area]]).advance(t1)
+    mu_s = 132712440017.99
+    P = 1367.0 / 299792458.0
+    au = 149597870.691
+
+    def f(t, y):
+        rs = eph.posvel("Sun", "Earth", t)[0]
+        r = y[:3]
+        d = r - rs
+        a = -MU * r / np.linalg.norm(r) ** 3 + mu_s * (-d / np.linalg.norm(d) ** 3 - rs / np.linalg.norm(rs) ** 3)
+        a = a + cr * P * area / mass * (au / np.linalg.norm(d)) ** 2 * d / np.linalg.norm(d) * 1e-3
+        return np.r_[y[3:], a]
+
+    ref = solve_ivp(f, (T0, t1), y0, method="DOP853", rtol=1e-12, atol=1e-10).y[:, -1]
+    assert np.linalg.norm(res.states[0, :3] - ref[:3]) < 1e-3
+    nosrp = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-12), ForceModelSpec("Earth", ("Sun",))), eph,
+                       (T0, t1)).start(T0, y0).advance(t1)
+    assert np.linalg.norm(nosrp.states[0, :3] - ref[:3]) > 0.1
+
+
+def test_srp_needs_spacecraft_parameters():
+    fm = ForceModelSpec("Earth", ("Sun",), srp=SRPSpec())
+    prop = Propagator(PropagatorSpec(IntegratorSpec(), fm), DE421Ephemeris(), (T0, T0 + 100.0))
+    with pytest.raises(ValueError, match="Cr"):
+        prop.start(T0, [7000.0, 0, 0, 0, 7.5, 0])
+
+
+def test_stm_with_harmonics_and_srp_against_finite_differences():
+    # fixed steps (ErrorControl None): the propagated map is smooth in the initial state, so
+    # central differences are a sharp reference for the variational equations. No shadow bodies:
+    # the shadow function's own gradient is not in the partials (as in GMAT).
+    eph = DE421Ephemeris()
+    fm = ForceModelSpec("Earth", ("Luna", "Sun"), gravity=j2_field(), srp=SRPSpec(shadow_bodies=()),
+                        error_control="None")
+    t1 = T0 + 2 * 3600.0
+    ig = IntegratorSpec(initial_step=20.0, min_step=20.0, max_step=20.0)
+    prop = Propagator(PropagatorSpec(ig, fm), eph, (T0, t1))
+    y0 = np.array([7000.0, 0.0, 1000.0, 0.0, 6.7, 3.8])
+    kw = dict(srp=[[1.5, 20.0]])
+    phi = prop.start(T0, y0, [10.0], stm=True, **kw).advance(t1).stm[0]
+    steps = np.r_[np.full(3, 1e-3), np.full(3, 1e-6)]
+    fd = np.empty((6, 6))
+    for j in range(6):
+        yp, ym = y0.copy(), y0.copy()
+        yp[j] += steps[j]
+        ym[j] -= steps[j]
+        fd[:, j] = (prop.start(T0, yp, [10.0], **kw).advance(t1).states[0]
+                    - prop.start(T0, ym, [10.0], **kw).advance(t1).states[0]) / (2 * steps[j])
+    assert np.abs(phi - fd).max() / np.abs(fd).max() < 1e-7
+    # and J2 matters for the STM at this level (so its partials are being tested)
+    fm0 = ForceModelSpec("Earth", ("Luna", "Sun"), srp=SRPSpec(shadow_bodies=()), error_control="None")
+    phi0 = Propagator(PropagatorSpec(ig, fm0), eph, (T0, t1)).start(T0, y0, [10.0], stm=True, **kw).advance(t1).stm[0]
+    assert np.abs(phi0 - fd).max() / np.abs(fd).max() > 1e-4
+
+
+def test_stm_two_body_against_analytic_kepler():
+    from kepler import kepler_propagate
+
+    y0 = np.array([7000.0, 0.0, 1000.0, 0.0, 6.7, 3.8])
+    dt = 7200.0
+    prop = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-13), ForceModelSpec("Earth")))
+    phi = prop.start(0.0, y0, stm=True).advance(dt).stm[0]
+    steps = np.r_[np.full(3, 1e-2), np.full(3, 1e-5)]
+    fd = np.empty((6, 6))
+    for j in range(6):
+        yp, ym = y0.copy(), y0.copy()
+        yp[j] += steps[j]
+        ym[j] -= steps[j]
+        fd[:, j] = (np.concatenate(kepler_propagate(yp[:3], yp[3:], MU, dt))
+                    - np.concatenate(kepler_propagate(ym[:3], ym[3:], MU, dt))) / (2 * steps[j])
+    assert np.abs(phi - fd).max() / np.abs(fd).max() < 1e-8
