@@ -255,13 +255,13 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
 
 # ---------------------------------------------------------------- identity
 def _script_hash(checked) -> str:
-    h = hashlib.sha256()
-    for f in checked.script.files or (checked.script.path,):
-        try:
-            h.update(Path(f).read_bytes())
-        except OSError:
-            h.update(repr(checked.script).encode())
-    return h.hexdigest()
+    """Identity of the script's statements (parsed, so comments do not count), without the field
+    assignments of the analysis resources: their values are in each method's own fingerprint, and
+    a Monte Carlo's ``Samples`` is left out there so that a stored run can be extended."""
+    analysis = set(checked.of_type(*METHOD_NAMES))
+    resources = tuple(st for st in checked.script.resources
+                      if not (isinstance(st, A.FieldAssign) and st.target.parts[0] in analysis))
+    return hashlib.sha256(repr((resources, checked.script.mission)).encode()).hexdigest()
 
 
 def _world_hash(world) -> str:

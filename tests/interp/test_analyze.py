@@ -219,7 +219,7 @@ HOHMANN_BODY = """Target DC
    Achieve DC(Sat.Earth.RMAG = 42164, {Tolerance = 1e-6})
    Vary DC(GOI.Element1 = 1.4, {Perturbation = 1e-5, MaxStep = 0.2})
    Maneuver GOI(Sat)
-   Achieve DC(Sat.Earth.ECC = 0, {Tolerance = 1e-11})
+   Achieve DC(Sat.Earth.ECC = 0, {Tolerance = 1e-10})
 EndTarget
 """
 P_HOHMANN = np.diag([1.0, 1.0, 1.0, 1e-6, 1e-6, 1e-6])
