@@ -56,7 +56,7 @@ class PropagationService:
 
     def _build_setup(self, prop_name: str) -> _PropSetup:
         from missionseq.ephem.constants import BodyConstants
-        from missionseq.dynamics.forces import ForceModelSpec
+        from missionseq.dynamics.forces import ForceModelSpec, SRPSpec
         from missionseq.propagation.spec import IntegratorSpec, PropagatorSpec
 
         res = self.ex.res
@@ -69,21 +69,27 @@ class PropagationService:
             central = str(fv.get("CentralBody") or "Earth")
             primaries = list(fv.get("PrimaryBodies") or [])
             points = list(fv.get("PointMasses") or [])
-            gravity = []
+            fields = []
             if fv.get("PrimaryBodies") is None and fv.get("PointMasses") is None:
-                gravity = [self._gravity(fm_name, central)]  # GMAT's bare ForceModel: 4x4 field
+                fields = [self._gravity(fm_name, central)]  # GMAT's bare ForceModel: the 4x4 field
             for body in primaries:
-                gravity.append(self._gravity(fm_name, body))
+                field_ = self._gravity(fm_name, body)
+                if field_ is not None and body != central:
+                    raise RunError("R304", f"{fm_name}: the gravity field of {body} is modelled only for the "
+                                           f"central body; make {body} the CentralBody or list it in PointMasses",
+                                   res.span(fm_name, "PrimaryBodies"))
+                fields.append(field_)
             if central not in primaries and central not in points and primaries:
                 raise RunError("R301", f"{fm_name}: CentralBody {central} is neither in PrimaryBodies nor in "
                                        "PointMasses", res.span(fm_name, "CentralBody"))
-            gravity = [g for g in gravity if g is not None]
+            gravity = next((g for g in fields if g is not None), None)
+            srp = None
             if fv.get("SRP"):
-                raise RunError("R302", f"{fm_name}.SRP: solar radiation pressure is not wired into the propagator "
-                                       "yet", res.span(fm_name, "SRP"))
+                srp = SRPSpec(flux_w_m2=float(fv.get("SRP.Flux", 1367.0)),
+                              au_km=float(fv.get("SRP.Nominal_Sun", 149597870.691)))
             fm = ForceModelSpec(central_body=central, point_masses=tuple(b for b in points if b != central),
                                 constants=consts, error_control=str(fv.get("ErrorControl") or "RSSStep"),
-                                gravity_fields=tuple(gravity))
+                                gravity=gravity, srp=srp)
         else:
             central = "Earth"
             fm = ForceModelSpec(central_body="Earth", constants=consts)
@@ -94,18 +100,31 @@ class PropagationService:
                                 stop_if_accuracy_violated=bool(pv["StopIfAccuracyIsViolated"]))
         except ValueError as exc:
             raise RunError("R303", f"{prop_name}: {exc}", res.span(prop_name)) from exc
-        return _PropSetup(PropagatorSpec(integrator=ig, force_model=fm), central, bool(fm.point_masses))
+        needs_span = bool(fm.point_masses) or fm.gravity is not None or fm.srp is not None
+        return _PropSetup(PropagatorSpec(integrator=ig, force_model=fm), central, needs_span)
 
     def _gravity(self, fm_name: str, body: str):
-        """Spherical-harmonic field settings for ``body``; degree 0 is a point mass (None)."""
-        fv = self.ex.res.values[fm_name]
+        """The spherical-harmonic field GMAT would use for ``body``; degree 0 or 1 is a point mass (None).
+
+        GMAT's defaults: 4x4 from JGM-2 for Earth, LP165P for Luna (``PotentialFile``)."""
+        from missionseq.dynamics.gravity_field import GravityFieldError, load_gravity_field
+
+        res = self.ex.res
+        fv = res.values[fm_name]
         deg = int(fv.get(f"GravityField.{body}.Degree", 4))
         order = int(fv.get(f"GravityField.{body}.Order", 4))
         if deg < 2:
             return None
-        raise RunError("R304", f"{fm_name}: the {deg}x{order} gravity field of {body} is not wired into the "
-                               f"propagator yet; set PointMasses (or GravityField.{body}.Degree = 0)",
-                       self.ex.res.span(fm_name))
+        key = f"GravityField.{body}.PotentialFile"
+        default = {"Earth": "JGM2.cof", "Luna": "LP165P.cof"}.get(body)
+        potential = str(fv[key]) if key in res.spans.get(fm_name, {}) else default
+        if potential is None:
+            raise RunError("R304", f"{fm_name}: no gravity field is known for {body}; set {key}",
+                           res.span(fm_name))
+        try:
+            return load_gravity_field(potential, deg, min(order, deg))
+        except (GravityFieldError, OSError, ValueError) as exc:
+            raise RunError("R304", f"{fm_name}.{key}: {exc}", res.span(fm_name, key)) from exc
 
     def propagator(self, prop_name: str, t_lo: float, t_hi: float):
         from missionseq.propagation.propagator import Propagator
@@ -152,7 +171,8 @@ class PropagationService:
         states = np.array([self._to_central(sc.rv, t0, setup.central) for sc in sats])
         masses = np.array([sc.total_mass for sc in sats])
         thrust, limits = self._thrust(sats, s.span)
-        run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits)
+        srp = np.array([[sc.cr, sc.srp_area] for sc in sats]) if setup.spec.force_model.srp is not None else None
+        run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp)
         bar = self._progress(t0, bound)
         try:
             while True:
@@ -173,7 +193,7 @@ class PropagationService:
                 if checks[out.fired] is None or checks[out.fired](out.t, out.states):
                     break
                 # a wrap-around of an angle, not a real crossing: continue past it
-                run = prop.start(out.t, out.states, out.masses, thrust=thrust, mass_limits=limits)
+                run = prop.start(out.t, out.states, out.masses, thrust=thrust, mass_limits=limits, srp=srp)
         finally:
             if bar:
                 bar.close()
