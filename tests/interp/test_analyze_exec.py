@@ -17,66 +17,14 @@ import pytest
 from missionseq.lang.diagnostics import RunError
 
 ROOT = Path(__file__).resolve().parents[2]
-COV = "[1 0 0 0 0 0; 0 1 0 0 0 0; 0 0 1 0 0 0; 0 0 0 1e-6 0 0; 0 0 0 0 1e-6 0; 0 0 0 0 0 1e-6]"
+from test_analyze import HOHMANN_BODY, HOHMANN_EXTRA, P_HOHMANN, _script  # noqa: E402 (this folder)
 
-RETARGET = f"""Create Spacecraft Sat
-Sat.DateFormat = UTCGregorian
-Sat.Epoch = '01 Jan 2025 12:00:00.000'
-Sat.SMA = 7000
-Sat.ECC = 0
-Sat.INC = 28.5
-Sat.OrbitErrorCovariance = {COV}
-Create Propagator TwoBody
-TwoBody.Accuracy = 1e-12
-TwoBody.MaxStep = 3000
-Create ImpulsiveBurn TOI GOI
-TOI.Axes = VNB
-GOI.Axes = VNB
-Create DifferentialCorrector DC
-Create UnscentedTransform UT
-UT.Kappa = -3
-Create LinearCovariance LC
-Create MonteCarlo MC
-MC.Samples = 10
-MC.Seed = 3
-Create Variable total
-BeginMissionSequence
-Analyze 'retarget' UT LC MC (Sat) {{Outputs = {{TOI, GOI, total}}}}
-   Target DC
-      Vary DC(TOI.Element1 = 2.3, {{Perturbation = 1e-5, MaxStep = 0.2}})
-      Maneuver TOI(Sat)
-      Propagate TwoBody(Sat) {{Sat.Apoapsis}}
-      Achieve DC(Sat.Earth.RMAG = 42164, {{Tolerance = 1e-6}})
-      Vary DC(GOI.Element1 = 1.4, {{Perturbation = 1e-5, MaxStep = 0.2}})
-      Maneuver GOI(Sat)
-      Achieve DC(Sat.Earth.ECC = 0, {{Tolerance = 1e-10}})
-   EndTarget
-   total = TOI.Element1 + GOI.Element1
-EndAnalyze
-"""
-
-CHEAP = f"""Create Spacecraft Sat
-Sat.DateFormat = UTCGregorian
-Sat.Epoch = '01 Jan 2025 12:00:00.000'
-Sat.SMA = 7000
-Sat.ECC = 0.01
-Sat.INC = 28.5
-Sat.OrbitErrorCovariance = {COV}
-Create Propagator TwoBody
-TwoBody.Accuracy = 1e-12
-TwoBody.MaxStep = 30
-Create UnscentedTransform UT
-Create MonteCarlo MC
-MC.Samples = 500
-MC.Seed = 5
-Create Variable r v
-BeginMissionSequence
-Analyze 'cheap' UT MC (Sat) {{Outputs = {{r, v, Sat.Earth.SMA}}}}
-   Propagate TwoBody(Sat) {{Sat.ElapsedDays = 0.25}}
-   r = Sat.Earth.RMAG
-   v = Sat.Earth.VMAG
-EndAnalyze
-"""
+RETARGET = _script(HOHMANN_BODY + "total = TOI.Element1 + GOI.Element1\n", outputs="{TOI, GOI, total}",
+                   cov=P_HOHMANN, extra=HOHMANN_EXTRA, samples=10).replace("Create Variable x1 x2 q",
+                                                                           "Create Variable x1 x2 q total")
+CHEAP = _script("Propagate Quick(Sat) {Sat.ElapsedDays = 0.25}\nx1 = Sat.Earth.RMAG\nx2 = Sat.Earth.VMAG\n",
+                outputs="{x1, x2, Sat.Earth.SMA}", cov=P_HOHMANN, methods="UT MC", samples=500,
+                extra="Create Propagator Quick\nQuick.Accuracy = 1e-12\nQuick.MaxStep = 30\n")
 
 
 def _cli(*args: str, **kw) -> subprocess.CompletedProcess:
@@ -145,7 +93,7 @@ def test_sigkill_then_resume_gives_the_uninterrupted_statistics(tmp_path):
                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 300
     try:
-        while len(_rows(store, "cheap/MC")) < 100:
+        while len(_rows(store, "blk/MC")) < 100:
             assert proc.poll() is None, "the run finished before it could be killed: make the body slower"
             assert time.monotonic() < deadline
             time.sleep(0.05)
@@ -155,13 +103,13 @@ def test_sigkill_then_resume_gives_the_uninterrupted_statistics(tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == -signal.SIGKILL
-    before = _rows(store, "cheap/MC")
+    before = _rows(store, "blk/MC")
     assert 100 <= len(before) < 500
     assert not (out / "run.json").exists()
 
     resumed = _cli(str(script), "--out", str(out), "--resume", "-q")
     assert resumed.returncode == 0, resumed.stderr
-    after = _rows(store, "cheap/MC")
+    after = _rows(store, "blk/MC")
     assert sorted(after) == list(range(500))
     # no stored sample was recomputed (its commit time is unchanged), none was lost
     assert all(after[i] == t for i, t in before.items())
@@ -173,15 +121,15 @@ def test_resume_refuses_a_changed_script_and_extends_a_monte_carlo(tmp_path):
     small = CHEAP.replace("MC.Samples = 500", "MC.Samples = 20")
     script.write_text(small)
     _api_run(script, tmp_path / "o")
-    stored = _rows(tmp_path / "o" / "analysis.sqlite", "cheap/MC")
+    stored = _rows(tmp_path / "o" / "analysis.sqlite", "blk/MC")
     # more samples, same seed: the 20 stored samples are reused, 10 more computed
     script.write_text(small.replace("MC.Samples = 20", "MC.Samples = 30"))
     results = _api_run(script, tmp_path / "o", resume=True)
-    after = _rows(tmp_path / "o" / "analysis.sqlite", "cheap/MC")
+    after = _rows(tmp_path / "o" / "analysis.sqlite", "blk/MC")
     assert sorted(after) == list(range(30)) and all(after[i] == t for i, t in stored.items())
     assert results["analyses"][1]["samples"] == 30
     # another orbit: the stored samples belong to a different run, resuming is refused
-    script.write_text(small.replace("ECC = 0.01", "ECC = 0.02"))
+    script.write_text(small.replace("Sat.VZ = 0.1", "Sat.VZ = 0.2"))
     with pytest.raises(RunError) as err:
         _api_run(script, tmp_path / "o", resume=True)
     assert err.value.code == "R603" and "different configuration" in err.value.message
