@@ -160,6 +160,13 @@ def main() -> None:
             "engine_s": t_eng, "scipy_s": t_sp, "heyoka_s": t_hy,
             "engine_err_m": float(np.linalg.norm(r_eng - ref) * 1e3),
             "scipy_err_m": float(np.linalg.norm(r_sp - ref) * 1e3), "heyoka_err_m": hy_err}
+    # batching: 13 sigma-point-like states through one compiled call vs 13 runs
+    rng = np.random.default_rng(0)
+    states = Y0 + rng.normal(size=(13, 6)) * np.r_[np.ones(3), 1e-5 * np.ones(3)]
+    t_batch, _ = timed(lambda: prop.propagate_many(T0, states, T1), max(1, args.repeat // 4))
+    t_loop, _ = timed(lambda: [prop.start(T0, s).advance(T1, record=False) for s in states],
+                      max(1, args.repeat // 4))
+    results["batch13"] = {"batch_s": t_batch, "loop_s": t_loop}
     if args.json:
         b = results["ballistic"]
         print(json.dumps({k: b[k] for k in ("engine_s", "scipy_s", "heyoka_s", "engine_err_m")}))
@@ -167,11 +174,15 @@ def main() -> None:
     print(f"engine: {args.integrator} Accuracy {args.accuracy:g} MaxStep 1e6 s; scipy DOP853 rtol 1e-12; "
           f"heyoka tol {args.heyoka_tol:g}; reference scipy DOP853 rtol 1e-13 + jplephem; medians, "
           "compilation excluded")
-    for case, r in results.items():
+    for case in ("ballistic", "thrust"):
+        r = results[case]
         print(f"{case:9s} engine {r['engine_s'] * 1e3:8.3f} ms ({r['engine_err_m']:.3f} m)  "
               f"scipy {r['scipy_s'] * 1e3:8.1f} ms ({r['scipy_err_m']:.3f} m)  "
               f"heyoka {r['heyoka_s'] * 1e3:8.3f} ms ({r['heyoka_err_m']:.3f} m)  "
               f"scipy/engine {r['scipy_s'] / r['engine_s']:6.0f}x  engine/heyoka {r['engine_s'] / r['heyoka_s']:.2f}")
+    b = results["batch13"]
+    print(f"13 states: propagate_many {b['batch_s'] * 1e3:.2f} ms, 13 x advance {b['loop_s'] * 1e3:.2f} ms "
+          f"({b['loop_s'] / b['batch_s']:.2f}x)")
 
 
 if __name__ == "__main__":

@@ -88,7 +88,7 @@ def _error_norm(err, y0, y1, nsc, nd, err_ctrl):
     return worst
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr,
             wr, wv, wk, ext, k, ytmp, y1, err):
     """One raw Runge-Kutta step of size ``h`` from ``(t, y)`` with ``f0 = f(t, y)`` given.
@@ -120,7 +120,7 @@ def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0
         err[q] = h * ea
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
               tol, hmin, hmax, max_attempts, stop_if_violated, err_ctrl,
               max_steps, m_min, check_impact, record, out_t, out_y, out_f):

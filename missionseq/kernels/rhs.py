@@ -62,7 +62,7 @@ ND_PLAIN = 7
 ND_STM = 43
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def _bodies_eval(t, cheb, t0, seg_len, wr, wv, want_vel):
     """Positions (and velocities) of all table bodies at ``t`` into ``wr`` (``wv``).
 
@@ -313,7 +313,7 @@ def rhs(t, y, dy, nsc, nd, model):
              model[8], model[9], model[10], model[11], model[12])
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext):
     """:func:`rhs` with the model unpacked (the integrators call this: taking the arrays from the
     tuple once per integration, not once per evaluation, avoids reference-count traffic)."""
