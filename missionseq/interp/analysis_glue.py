@@ -236,8 +236,8 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
             raise RunError("R601", str(exc), span,
                            None if repair_sc is None else f"fix the matrix, or set {repair_sc}.CovarianceRepair "
                                                           "= Correlation (or NearestPSD) for a reported repair") from exc
-        fixed, report = repair_covariance(P, _REPAIR_METHODS[method])
         try:
+            fixed, report = repair_covariance(P, _REPAIR_METHODS[method])
             P = validate_covariance(fixed, f"{source} repaired ({method})", size=6)
         except CovarianceError as exc2:
             raise RunError("R601", f"{exc2}; try another CovarianceRepair", span) from exc2
@@ -331,7 +331,10 @@ def run_analyze_block(ex, s: A.AnalyzeBlock) -> None:
     if not ex.ctx.quiet:
         print(text, file=sys.stdout, flush=True)
     if _options(ex.ctx).plots:
-        _plots(ex, run_label, results, mean, P, names, all(it.kind == "burn" for it in items))
+        try:
+            _plots(ex, run_label, results, mean, P, names, all(it.kind == "burn" for it in items))
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError, OSError) as exc:  # never lose the analysis
+            ex.ctx.warnings.append(f"{s.span}: warning[W602]: Analyze {run_label}: a plot failed: {exc}")
     if stop is not None:
         raise stop
 
