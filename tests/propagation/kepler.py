@@ -50,3 +50,15 @@ def time_to_periapsis(r0: np.ndarray, v0: np.ndarray, mu: float) -> float:
     e = np.hypot(ecosE, esinE)
     M = E - e * np.sin(E)
     return ((2 * np.pi - M) % (2 * np.pi)) / n
+
+
+def central_differences(fun, y0: np.ndarray, pos_step: float, vel_step: float) -> np.ndarray:
+    """Jacobian (6, 6) of ``fun(y) -> (6,)`` at ``y0`` by central differences."""
+    steps = np.r_[np.full(3, pos_step), np.full(3, vel_step)]
+    jac = np.empty((6, 6))
+    for j in range(6):
+        yp, ym = y0.copy(), y0.copy()
+        yp[j] += steps[j]
+        ym[j] -= steps[j]
+        jac[:, j] = (fun(yp) - fun(ym)) / (2 * steps[j])
+    return jac

@@ -3,6 +3,7 @@ scipy's DOP853 on a hand-written right-hand side, the rocket equation, finite di
 import numpy as np
 import pytest
 from conftest import MOONLIKE, circular_body
+from kepler import central_differences
 from scipy.integrate import solve_ivp
 
 from missionseq.ephem.constants import BodyConstants
@@ -107,15 +108,7 @@ def test_stm_against_finite_differences(moon_table, thrust):
     t1 = 4 * 86400.0
     res = p.start(0.0, Y0, [14.0], thrust=thr, stm=True).advance(t1)
     phi = res.stm[0]
-    steps = np.r_[np.full(3, 1e-1), np.full(3, 1e-5)]
-    fd = np.empty((6, 6))
-    for j in range(6):
-        yp, ym = Y0.copy(), Y0.copy()
-        yp[j] += steps[j]
-        ym[j] -= steps[j]
-        sp = p.start(0.0, yp, [14.0], thrust=thr).advance(t1).states[0]
-        sm = p.start(0.0, ym, [14.0], thrust=thr).advance(t1).states[0]
-        fd[:, j] = (sp - sm) / (2 * steps[j])
+    fd = central_differences(lambda y: p.start(0.0, y, [14.0], thrust=thr).advance(t1).states[0], Y0, 1e-1, 1e-5)
     assert np.abs(phi - fd).max() / np.abs(fd).max() < 1e-6
     for j in range(6):
         assert np.linalg.norm(phi[:, j] - fd[:, j]) / np.linalg.norm(fd[:, j]) < 1e-5

@@ -2,6 +2,7 @@
 sides written here from textbook formulas (J2 in body-fixed axes; cannonball SRP)."""
 import numpy as np
 import pytest
+from kepler import central_differences, kepler_propagate
 from scipy.integrate import solve_ivp
 
 from missionseq.dynamics.forces import SRPSpec
@@ -94,14 +95,7 @@ def test_stm_with_harmonics_and_srp_against_finite_differences():
     y0 = np.array([7000.0, 0.0, 1000.0, 0.0, 6.7, 3.8])
     kw = dict(srp=[[1.5, 20.0]])
     phi = prop.start(T0, y0, [10.0], stm=True, **kw).advance(t1).stm[0]
-    steps = np.r_[np.full(3, 1e-3), np.full(3, 1e-6)]
-    fd = np.empty((6, 6))
-    for j in range(6):
-        yp, ym = y0.copy(), y0.copy()
-        yp[j] += steps[j]
-        ym[j] -= steps[j]
-        fd[:, j] = (prop.start(T0, yp, [10.0], **kw).advance(t1).states[0]
-                    - prop.start(T0, ym, [10.0], **kw).advance(t1).states[0]) / (2 * steps[j])
+    fd = central_differences(lambda y: prop.start(T0, y, [10.0], **kw).advance(t1).states[0], y0, 1e-3, 1e-6)
     assert np.abs(phi - fd).max() / np.abs(fd).max() < 1e-7
     # and J2 matters for the STM at this level (so its partials are being tested)
     fm0 = ForceModelSpec("Earth", ("Luna", "Sun"), srp=SRPSpec(shadow_bodies=()), error_control="None")
@@ -110,18 +104,9 @@ def test_stm_with_harmonics_and_srp_against_finite_differences():
 
 
 def test_stm_two_body_against_analytic_kepler():
-    from kepler import kepler_propagate
-
     y0 = np.array([7000.0, 0.0, 1000.0, 0.0, 6.7, 3.8])
     dt = 7200.0
     prop = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-13), ForceModelSpec("Earth")))
     phi = prop.start(0.0, y0, stm=True).advance(dt).stm[0]
-    steps = np.r_[np.full(3, 1e-2), np.full(3, 1e-5)]
-    fd = np.empty((6, 6))
-    for j in range(6):
-        yp, ym = y0.copy(), y0.copy()
-        yp[j] += steps[j]
-        ym[j] -= steps[j]
-        fd[:, j] = (np.concatenate(kepler_propagate(yp[:3], yp[3:], MU, dt))
-                    - np.concatenate(kepler_propagate(ym[:3], ym[3:], MU, dt))) / (2 * steps[j])
+    fd = central_differences(lambda y: np.concatenate(kepler_propagate(y[:3], y[3:], MU, dt)), y0, 1e-2, 1e-5)
     assert np.abs(phi - fd).max() / np.abs(fd).max() < 1e-8
