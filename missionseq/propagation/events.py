@@ -2,7 +2,9 @@
 
 An :class:`Event` is a switching function ``g(t, y) -> g`` vectorised over ``k`` samples
 (``t`` (k,) TDB s, ``y`` (k, 7): position km, velocity km/s, mass kg of one spacecraft); the
-event is a zero of ``g`` crossed in ``direction`` (+1 increasing, -1 decreasing, 0 either).
+event is a zero of ``g`` crossed in ``direction`` (+1: ``g`` increasing with time, -1: decreasing
+with time, 0 either) - with respect to time, not to the integration direction, so a periapsis
+is found the same way in forward and backward (BackProp) propagation.
 A zero exactly at the start of an ``advance`` does not fire (GMAT ignores stopping conditions
 at the initial epoch of a Propagate). Two zeros within one integration step are not seen.
 """
@@ -27,7 +29,8 @@ class Event:
     g : callable
         ``g(t (k,), y (k, 7)) -> (k,)`` vectorised switching function.
     direction : int
-        +1 fire on increasing crossings, -1 on decreasing, 0 on both.
+        +1 fire where ``g`` increases with time, -1 where it decreases, 0 on both (the same in
+        backward propagation).
     spacecraft : int
         Index of the spacecraft in the run.
     name : str

@@ -400,10 +400,10 @@ class Run:
                 for j, ev in enumerate(events):
                     Y = out_y[:rows].reshape(rows, n, nd)[:, ev.spacecraft, :7]
                     gv = np.asarray(ev.g(out_t[:rows], Y), dtype=float)
-                    i = first_crossing(gv, ev.direction)
+                    i = first_crossing(gv, ev.direction * direction)  # samples run in integration order
                     if i == 0 and first and self._starts_on_zero(ev, out_t, out_y, out_f):
                         # the run starts on this event's zero (it just stopped there): skip it
-                        i = first_crossing(gv[1:], ev.direction)
+                        i = first_crossing(gv[1:], ev.direction * direction)
                         i = None if i is None else i + 1
                     if i is not None and (best is None or i < best[0]):
                         best = (i, j)

@@ -66,6 +66,18 @@ def test_backprop_returns_to_initial_state(typ):
     assert np.all(np.diff(res.samples_t) < 0)
 
 
+def test_backprop_stops_at_the_previous_periapsis_and_apoapsis():
+    # event directions refer to time: the same periapsis event works backwards
+    dt_p = time_to_periapsis(R0, V0, MU)
+    P = period(R0, V0, MU)
+    run = prop().start(0.0, np.r_[R0, V0])
+    res = run.advance(-2 * P, events=[periapsis()], direction=-1)
+    assert res.fired == 0
+    assert abs(res.t - (dt_p - P)) < 1e-7
+    res = run.advance(-2 * P, events=[apoapsis()], direction=-1)
+    assert abs(res.t - (dt_p - 1.5 * P)) < 1e-7
+
+
 def test_backprop_direction_mismatch_is_an_error():
     run = prop().start(0.0, np.r_[R0, V0])
     with pytest.raises(ValueError):
