@@ -62,7 +62,7 @@ def apply_impulsive(ex, burn: str, sc_name: str, span: Span) -> None:
         dv_inertial = burn_direction_inertial(ex, sc.rv, sc.epoch, str(vals["Origin"]), str(vals["Axes"]), dv,
                                               str(vals["CoordinateSystem"]))
     except ValueError as exc:
-        raise RunError("R201", f"Maneuver {burn}: {exc}", span) from exc
+        raise RunError("R211", f"Maneuver {burn}: {exc}", span) from exc
     except RunError as exc:  # its coordinate system or origin cannot be evaluated
         raise RunError(exc.code, f"Maneuver {burn}: {exc.message}", span) from exc
     sc.rv = sc.rv.copy()
@@ -70,7 +70,7 @@ def apply_impulsive(ex, burn: str, sc_name: str, span: Span) -> None:
     if vals.get("DecrementMass"):
         tanks = [t for t in (vals.get("Tank") or ()) if t in sc.tanks]
         if not tanks:
-            raise RunError("R202", f"Maneuver {burn} decrements mass but {sc_name} carries none of its tanks "
+            raise RunError("R212", f"Maneuver {burn} decrements mass but {sc_name} carries none of its tanks "
                                    f"({', '.join(vals.get('Tank') or ()) or 'none set'})", span)
         isp = float(vals["Isp"])
         g0 = float(vals["GravitationalAccel"]) / 1000.0  # km/s^2
@@ -78,6 +78,6 @@ def apply_impulsive(ex, burn: str, sc_name: str, span: Span) -> None:
         dm = m0 * (1.0 - np.exp(-np.linalg.norm(dv) / (isp * g0)))
         tank = sc.tanks[tanks[0]]
         if tank.fuel_mass - dm < 0 and not tank.allow_negative:
-            raise RunError("R203", f"Maneuver {burn} needs {dm:.6g} kg of fuel but tank {tank.name} holds "
+            raise RunError("R213", f"Maneuver {burn} needs {dm:.6g} kg of fuel but tank {tank.name} holds "
                                    f"{tank.fuel_mass:.6g} kg", span)
         tank.fuel_mass -= dm
