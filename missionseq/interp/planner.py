@@ -195,6 +195,7 @@ class BlockPlanner:
         ctx = RunContext(out_dir=scratch, quiet=True, progress=False)
         world = copy.deepcopy(self.entry_world)
         self._ex = Executor(res, world, frames, ctx, _NullOutputs())
+        frames.bind_world(world)
 
     # ---------------------------------------------------------------- one sample
     def __call__(self, x: NDArray[np.float64]) -> SampleOutcome:
@@ -208,6 +209,7 @@ class BlockPlanner:
         sc = world.spacecraft[self.spacecraft]
         sc.rv = np.array(x, dtype=float).reshape(6)
         ex.world = world
+        ex.frames.bind_world(world)  # spacecraft used as points follow this sample's world
         ctx.warnings.clear()
         ctx.outputs.clear()
         ctx.passes.clear()
