@@ -82,7 +82,27 @@ def dro_state(model: Model, t: float, phase: float, d_km: float = 60000.0) -> np
     return rotating_to_inertial(model, t, s)
 
 
+
+
+def bounded(model: Model, t: float, x: np.ndarray, days: float = 90.0) -> tuple[float, float]:
+    """(min, max) distance to the Moon (km) over ``days`` of coast from (t, x) in the full model."""
+    _, _, res, _ = model.run(t, x, t + days * 86400.0, record=True)
+    ts = np.asarray(res.samples_t)
+    s = np.asarray(res.samples_states)[:, 0, :3]
+    d = np.linalg.norm(s - model.moon(ts)[:, :3], axis=1)
+    return float(d.min()), float(d.max())
+
+
 if __name__ == "__main__":
+    import sys
+    from model import utc
     s0, per = dro()
     n = np.sqrt((MU_EARTH + MU_MOON) / 384400.0**3)
     print("x0", s0[0], "vy0", s0[3], "period days", per / n / 86400)
+    if len(sys.argv) > 1:
+        m = Model()
+        t = utc(sys.argv[1])
+        ph = float(sys.argv[2]) if len(sys.argv) > 2 else 0.0
+        x = dro_state(m, t, ph)
+        print("state EarthMJ2000Eq", repr(x))
+        print("90-day Moon distance min/max km", bounded(m, t, x))

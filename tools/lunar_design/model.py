@@ -42,6 +42,7 @@ class Model:
 
     t_span: tuple[float, float] = (utc("01 Nov 2022 00:00:00.000"), utc("01 Oct 2023 00:00:00.000"))
     accuracy: float = 1e-11
+    thrust_n: float = THRUST_N   #: thruster force, N (continuation may raise it)
 
     def __post_init__(self) -> None:
         self.ephem = DE421Ephemeris()
@@ -59,7 +60,7 @@ class Model:
 
     def thrust(self, direction, axes: str = "MJ2000Eq", origin: str | None = None) -> list[ThrustSpec]:
         """One 1 mN thruster with constant mass."""
-        return [ThrustSpec(tuple(float(c) for c in direction), axes=axes, thrust_n=THRUST_N, isp_s=1500.0,
+        return [ThrustSpec(tuple(float(c) for c in direction), axes=axes, thrust_n=self.thrust_n, isp_s=1500.0,
                            origin=origin, decrement_mass=False)]
 
     def run(self, t0: float, x0: np.ndarray, t1: float, thrust=None, record: bool = False,
