@@ -67,11 +67,11 @@ def scipy_run(thrust: bool, rtol: float) -> np.ndarray:
     return sol.y[:3, -1]
 
 
-def engine(integrator: str, accuracy: float, max_step: float = 1e6):
+def engine(integrator: str, accuracy: float, max_step: float = 1e6, error_control: str = "RSSState"):
     """The engine's propagator. MaxStep is opened up (GMAT's default 2700 s would force ~960
     steps on this 30-day arc); the step is then governed by Accuracy, as in the anchors."""
     spec = PropagatorSpec(IntegratorSpec(integrator, accuracy=accuracy, max_step=max_step),
-                          ForceModelSpec("Earth", ("Luna", "Sun")))
+                          ForceModelSpec("Earth", ("Luna", "Sun"), error_control=error_control))
     return Propagator(spec, DE421Ephemeris(), (T0, T1))
 
 
@@ -141,11 +141,12 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print one JSON line (ballistic case)")
     ap.add_argument("--repeat", type=int, default=20)
     ap.add_argument("--integrator", default="PrinceDormand78")
-    ap.add_argument("--accuracy", type=float, default=2e-9)
+    ap.add_argument("--accuracy", type=float, default=1e-11)
+    ap.add_argument("--error-control", default="RSSState", help="GMAT ErrorControl (default RSSState)")
     ap.add_argument("--heyoka-tol", type=float, default=1e-12)
     args = ap.parse_args()
     results = {}
-    prop = engine(args.integrator, args.accuracy)
+    prop = engine(args.integrator, args.accuracy, error_control=args.error_control)
     for thrust in (False, True):
         ref = scipy_run(thrust, 1e-13)
         t_eng, r_eng = timed(lambda: engine_run(prop, thrust), args.repeat)
@@ -171,7 +172,8 @@ def main() -> None:
         b = results["ballistic"]
         print(json.dumps({k: b[k] for k in ("engine_s", "scipy_s", "heyoka_s", "engine_err_m")}))
         return
-    print(f"engine: {args.integrator} Accuracy {args.accuracy:g} MaxStep 1e6 s; scipy DOP853 rtol 1e-12; "
+    print(f"engine: {args.integrator} ErrorControl {args.error_control} Accuracy {args.accuracy:g} MaxStep 1e6 s; "
+          "scipy DOP853 rtol 1e-12; "
           f"heyoka tol {args.heyoka_tol:g}; reference scipy DOP853 rtol 1e-13 + jplephem; medians, "
           "compilation excluded")
     for case in ("ballistic", "thrust"):
