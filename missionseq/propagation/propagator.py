@@ -374,7 +374,6 @@ class Run:
         samples_y: list[np.ndarray] = []
         fired: int | None = None
         nsteps_total = 0
-        g_prev: list[float | None] = [None] * len(events)
         first = True
 
         def finish() -> AdvanceResult:
@@ -393,10 +392,8 @@ class Run:
             (st, ns, t_new, h_new, info, info2), out_t, out_y, out_f = self._kernel(
                 t_start, y, self.h, t_end, _CHUNK, True)
             rows = ns + 1
-            hit_row = None
-            hit_ev = None
+            hits: list[tuple[int, int]] = []  # (row, event) of each event's first crossing
             if events and ns > 0:
-                best = None
                 for j, ev in enumerate(events):
                     Y = out_y[:rows].reshape(rows, n, nd)[:, ev.spacecraft, :7]
                     gv = np.asarray(ev.g(out_t[:rows], Y), dtype=float)
@@ -405,20 +402,21 @@ class Run:
                         # the run starts on this event's zero (it just stopped there): skip it
                         i = first_crossing(gv[1:], ev.direction * direction)
                         i = None if i is None else i + 1
-                    if i is not None and (best is None or i < best[0]):
-                        best = (i, j)
-                if best is not None:
-                    hit_row, hit_ev = best
-            if hit_row is not None:
-                ev = events[hit_ev]
-                sc = ev.spacecraft
+                    if i is not None:
+                        hits.append((i, j))
+            if hits:
+                i = min(r for r, _ in hits)
+                located = []
+                for _, j in (h for h in hits if h[0] == i):  # events crossing in the same step
+                    ev = events[j]
 
-                def gfun(tq: float, ys: np.ndarray, ev=ev, sc=sc) -> float:
-                    return float(ev.g(np.array([tq]), ys.reshape(n, nd)[sc, :7][None, :])[0])
+                    def gfun(tq: float, ys: np.ndarray, ev=ev) -> float:
+                        return float(ev.g(np.array([tq]), ys.reshape(n, nd)[ev.spacecraft, :7][None, :])[0])
 
-                i = hit_row
-                t_ev, y_ev = self._locate(gfun, out_t[i], out_y[i], out_f[i], out_t[i + 1],
-                                          out_y[i + 1], out_f[i + 1])
+                    t_j, y_j = self._locate(gfun, out_t[i], out_y[i], out_f[i], out_t[i + 1],
+                                            out_y[i + 1], out_f[i + 1])
+                    located.append(((t_j - out_t[i]) * direction, j, t_j, y_j))
+                _, hit_ev, t_ev, y_ev = min(located, key=lambda x: x[0])
                 keep = i + 1
                 failure_first = False
                 if st in (_k.ST_IMPACT, _k.ST_MASS) and i == ns - 1:

@@ -143,3 +143,17 @@ def test_batch_equals_individual_runs():
     for i in (0, 7, 19):
         one = p.start(0.0, states[i]).advance(5000.0, record=False).states[0]
         assert np.allclose(fin[i], one, rtol=0, atol=1e-9)
+
+
+def test_two_events_in_one_step_the_earlier_fires():
+    # two radius crossings a few seconds apart (same step): the earlier one fires, whatever the order
+    dt_p = time_to_periapsis(R0, V0, MU)
+    rt, vt = kepler_propagate(R0, V0, MU, dt_p - 600.0)
+    r_a = np.linalg.norm(rt)
+    r_b = np.linalg.norm(kepler_propagate(R0, V0, MU, dt_p - 597.0)[0])
+    p = prop(max_step=2700.0)
+    for evs, expect in (([radius_crossing(r_b, -1), radius_crossing(r_a, -1)], 1),
+                        ([radius_crossing(r_a, -1), radius_crossing(r_b, -1)], 0)):
+        res = p.start(0.0, np.r_[R0, V0]).advance(3 * dt_p, events=evs)
+        assert res.fired == expect
+        assert abs(res.t - (dt_p - 600.0)) < 1e-6
