@@ -7,7 +7,7 @@ Typical use::
     run = prop.start(t0, states, masses, thrust=None, stm=False)
     res = run.advance(t1, events=[periapsis(0)])
 """
-from missionseq.dynamics.forces import ForceModelSpec
+from missionseq.dynamics.forces import ForceModelSpec, SRPSpec
 from missionseq.dynamics.thrust import ThrustSpec
 from missionseq.propagation.errors import (AccuracyError, ImpactError, MassDepletedError,
                                            PropagationError, StepAttemptsError)
@@ -15,6 +15,6 @@ from missionseq.propagation.events import Event, apoapsis, periapsis, radius_cro
 from missionseq.propagation.propagator import AdvanceResult, Propagator, Run
 from missionseq.propagation.spec import IntegratorSpec, PropagatorSpec
 
-__all__ = ["ForceModelSpec", "ThrustSpec", "IntegratorSpec", "PropagatorSpec", "Propagator", "Run",
+__all__ = ["ForceModelSpec", "SRPSpec", "ThrustSpec", "IntegratorSpec", "PropagatorSpec", "Propagator", "Run",
            "AdvanceResult", "Event", "periapsis", "apoapsis", "radius_crossing", "PropagationError",
            "ImpactError", "AccuracyError", "StepAttemptsError", "MassDepletedError"]
