@@ -470,7 +470,9 @@ class _Checker:
                 if blk is not None:
                     blk["vary"] += 1
             case A.Achieve():
-                self._enclosing(s.solver, s.solver_span, stack, ("Target",), "Achieve")
+                blk = self._enclosing(s.solver, s.solver_span, stack, ("Target",), "Achieve")
+                if blk is not None:
+                    blk["achieve"] = blk.get("achieve", 0) + 1
                 self._expr(s.goal)
                 self._expr(s.value)
                 self._options(s.options, ACHIEVE_OPTIONS, "Achieve")
@@ -536,10 +538,12 @@ class _Checker:
                 if v not in allowed:
                     self.bag.error("E104", f"{o.name} must be one of {', '.join(allowed)}", o.value.span,
                                    did_you_mean(v or "", allowed))
-        frame = {"kind": s.kind, "solver": s.solver, "vary": 0}
+        frame = {"kind": s.kind, "solver": s.solver, "vary": 0, "achieve": 0}
         self._block(s.body, stack + (frame,))
         if frame["vary"] == 0:
             self.bag.error("E110", f"{s.kind} block '{s.solver}' has no Vary command", s.span)
+        elif s.kind == "Target" and frame["achieve"] == 0:
+            self.bag.error("E110", f"Target block '{s.solver}' has no Achieve command: nothing to solve for", s.span)
 
     def _analyze(self, s: A.AnalyzeBlock, stack: tuple) -> None:
         for m in s.methods:
@@ -560,9 +564,23 @@ class _Checker:
             elif o.name == "ReportFile":
                 n = self._bare_name(o.value)
                 self._need(n or "", o.value.span, ("ReportFile",), "Analyze ReportFile")
+            elif o.name == "Covariance":
+                self._analysis_covariance(o.value)
         if outputs is None:
             self.bag.error("E111", "Analyze needs {Outputs = {...}}: the values to collect per sample", s.span)
         self._block(s.body, stack + ({"kind": "Analyze", "solver": "", "vary": 0},))
+
+    def _analysis_covariance(self, value: A.Expr) -> None:
+        """``Covariance = A`` names a 6x6 Array or a spacecraft's ``OrbitErrorCovariance``."""
+        if isinstance(value, A.Name) and len(value.parts) == 2 and value.parts[1] == "OrbitErrorCovariance":
+            self._need(value.parts[0], value.part_spans[0], ("Spacecraft",), "Analyze Covariance")
+            return
+        obj = self.objects.get(value.dotted) if isinstance(value, A.Name) else None
+        if obj is None or obj.type_name != "Array":
+            self.bag.error("E108", "Analyze Covariance names a 6x6 Array or Sat.OrbitErrorCovariance", value.span)
+        elif self._array_shape(obj) != (6, 6):
+            self.bag.error("E116", f"Analyze Covariance: Array '{obj.name}' is {self._array_shape(obj)}, not 6x6",
+                           value.span)
 
     def _enclosing(self, solver: str, span: Span, stack: tuple, kinds: tuple, cmd: str):
         for frame in reversed(stack):
