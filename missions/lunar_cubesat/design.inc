@@ -1,5 +1,5 @@
 % Initial guesses of the transfer planner (transfer.mission), written by
-% tools/lunar_design/write_design.py from refine4_a.json: the Python mirror of the planner
+% tools/lunar_design/write_design.py from results/refine4_a.json: the Python mirror of the planner
 % (4-segment SE-L1 burn, tools/lunar_design/refine4.py)
 % (tools/lunar_design/planner.py) left a match gap of 18857.906 km, 5.3749 m/s.
 % Days count from the deployment epoch; angles in radians (VNB axes about the Earth).
