@@ -9,6 +9,8 @@
 """
 from __future__ import annotations
 
+import textwrap
+
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -39,7 +41,9 @@ def _decorate(ax, k: int, xlabel: str, ylabel: str) -> None:  # type: ignore[no-
 
 def _save(fig, path: str | Path, title: str | None) -> Path:  # type: ignore[no-untyped-def]
     if title:
-        fig.suptitle(title)
+        # wrap long titles to the figure's width (about 11 characters per inch at this size)
+        width = max(20, int(fig.get_figwidth() * 11))
+        fig.suptitle(textwrap.fill(title, width), fontsize=10)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
