@@ -475,6 +475,19 @@ def impact_check(t, y, nsc, nd, model):
 
 
 @njit(cache=True)
+def bodies_at(ts, model, out):
+    """States (km, km/s) of every table body at the epochs ``ts`` (k,) into ``out`` (k, nb, 6)."""
+    wr = model[9]
+    wv = model[10]
+    for i in range(ts.shape[0]):
+        _bodies_eval(ts[i], model[5], model[6], model[7], wr, wv, True)
+        for b in range(model[5].shape[0]):
+            for q in range(3):
+                out[i, b, q] = wr[b, q]
+                out[i, b, 3 + q] = wv[b, q]
+
+
+@njit(cache=True)
 def body_distance(t, y, sc, nd, body, model):
     """Distance (km) of spacecraft ``sc`` from ``body`` (-1 central, else point-mass index)."""
     o = sc * nd

@@ -157,3 +157,28 @@ def test_two_events_in_one_step_the_earlier_fires():
         res = p.start(0.0, np.r_[R0, V0]).advance(3 * dt_p, events=evs)
         assert res.fired == expect
         assert abs(res.t - (dt_p - 600.0)) < 1e-6
+
+
+def test_fly_through_a_body_within_one_step_is_an_impact(moon_table):
+    # coarse fixed steps (1000 s) fly straight through a Moon-like body between two step ends
+    from conftest import MOONLIKE, circular_body, circular_body_vel
+
+    rad, per = MOONLIKE["Luna"]
+    rm = circular_body(np.array([0.0]), rad, per)[0]
+    vm = circular_body_vel(np.array([0.0]), rad, per)[0]
+    u = -rm / np.linalg.norm(rm)
+    y0 = np.r_[rm - 5000.0 * u, vm + 3.0 * u]  # 5000 km out, 3 km/s straight at the centre
+    spec = PropagatorSpec(IntegratorSpec(initial_step=1000.0, min_step=1000.0, max_step=1000.0),
+                          ForceModelSpec("Earth", ("Luna",), error_control="None"))
+    p = Propagator(spec, table=moon_table)
+    # every step end is outside the body
+    free = Propagator(PropagatorSpec(spec.integrator, ForceModelSpec("Earth", ("Luna",), error_control="None",
+                                                                     impact_check=False)), table=moon_table)
+    res = free.start(0.0, y0).advance(6000.0)
+    d = np.linalg.norm(res.samples_states[:, 0, :3] - circular_body(res.samples_t, rad, per), axis=1)
+    assert d.min() > 1738.2
+    with pytest.raises(ImpactError) as ei:
+        p.start(0.0, y0).advance(6000.0)
+    assert ei.value.body == "Luna"
+    # straight-line estimate of the entry time (gravity speeds it up a little): 3262 km at >= 3 km/s
+    assert 700.0 < ei.value.t < (5000.0 - 1738.2) / 3.0
