@@ -18,8 +18,26 @@ from missionseq.interp.build import Resources
 
 @dataclass
 class _Series:
-    t: list[float] = field(default_factory=list)
-    rows: list[np.ndarray] = field(default_factory=list)
+    """An ephemeris as OEM segments of increasing epochs; like GMAT, a propagation that runs
+    backward, or restarts before the last epoch written, begins a new segment."""
+
+    segments: list[tuple[list[float], list[np.ndarray]]] = field(default_factory=list)
+    last_backward: bool = False
+
+    def add(self, t: np.ndarray, rows: np.ndarray) -> None:
+        backward = len(t) > 1 and t[-1] < t[0]
+        if backward:
+            t, rows = t[::-1], rows[::-1]
+        seg = self.segments[-1] if self.segments else None
+        if seg is None or backward or self.last_backward or (seg[0] and t[0] < seg[0][-1]):
+            seg = ([], [])
+            self.segments.append(seg)
+        self.last_backward = backward
+        for ti, row in zip(t, rows):
+            if seg[0] and ti <= seg[0][-1]:
+                continue
+            seg[0].append(float(ti))
+            seg[1].append(np.array(row, dtype=float))
 
 
 class OutputManager:
@@ -89,12 +107,7 @@ class OutputManager:
         for ef in self.ephemeris_files:
             sc = self.res.get(ef, "Spacecraft")
             if on.get(ef, True) and sc in samples_rv:
-                s = self._ephem.setdefault(ef, _Series())
-                for i, t in enumerate(samples_t):
-                    if s.t and t == s.t[-1]:
-                        continue
-                    s.t.append(float(t))
-                    s.rows.append(samples_rv[sc][i].copy())
+                self._ephem.setdefault(ef, _Series()).add(np.asarray(samples_t, dtype=float), samples_rv[sc])
         for p in self.xy_plots:
             if not on.get(p, True):
                 continue
@@ -172,22 +185,26 @@ class OutputManager:
         from missionseq.time import from_tdb
 
         for ef, s in self._ephem.items():
-            if len(s.t) < 2:
-                continue
             v = self.res.values[ef]
             cs = str(v["CoordinateSystem"])
             origin, axes = self.frames._cs(cs)
-            t = np.array(s.t)
-            states = np.atleast_2d(self.frames.from_internal(np.array(s.rows), t, cs))
             fmt = str(v["EpochFormat"])
             scale = fmt.replace("Gregorian", "").replace("ModJulian", "")
-            epochs = [_iso(from_tdb(x, f"{scale}Gregorian", decimals=6)) for x in t]
             interp = "HERMITE" if str(v["Interpolator"]).lower().startswith("hermite") else "LAGRANGE"
+            segments = []
+            for seg_t, seg_rows in s.segments:
+                if len(seg_t) < 2:
+                    continue
+                t = np.array(seg_t)
+                states = np.atleast_2d(self.frames.from_internal(np.array(seg_rows), t, cs))
+                epochs = [_iso(from_tdb(x, f"{scale}Gregorian", decimals=6)) for x in t]
+                segments.append(OEMSegment(epochs=epochs, states=states, interpolation=interp,
+                                           degree=int(v["InterpolationOrder"])))
+            if not segments:
+                continue
             write_oem(self._path(ef, f"{ef}.oem"), object_name=str(v["Spacecraft"]), object_id=str(v["Spacecraft"]),
                       center_name=gmat_center_name(origin), ref_frame=gmat_ref_frame(axes, origin),
-                      time_system=scale if scale != "A1" else "TAI",
-                      segments=[OEMSegment(epochs=epochs, states=states, interpolation=interp,
-                                           degree=int(v["InterpolationOrder"]))])
+                      time_system=scale if scale != "A1" else "TAI", segments=segments)
 
     def _draw_plots(self) -> None:
         if not self._xy and not self._orbit:

@@ -116,3 +116,19 @@ def test_check_imports_no_numerics(tmp_path):
     good.write_text(SCRIPT)
     r = subprocess.run([sys.executable, "-c", code, str(good)], capture_output=True, text=True, timeout=120)
     assert r.stdout.strip().endswith("False False")
+
+
+def test_backward_propagation_starts_a_new_oem_segment(tmp_path):
+    script = tmp_path / "back.mission"
+    script.write_text("Create Spacecraft Sat\nCreate Propagator P\nCreate EphemerisFile E\nE.Spacecraft = Sat\n"
+                      "E.Filename = 'e.oem'\nBeginMissionSequence\nPropagate P(Sat) {Sat.ElapsedSecs = 600}\n"
+                      "Propagate BackProp P(Sat) {Sat.ElapsedSecs = 300}\nPropagate P(Sat) {Sat.ElapsedSecs = 900}\n")
+    results = missionseq.load(script).run(out=tmp_path / "out")
+    segs = read_oem(tmp_path / "out" / "e.oem")
+    assert len(segs) == 3
+    for seg in segs:
+        assert np.all(np.diff([np.datetime64(e) for e in seg.epochs]).astype(float) > 0)
+    # the backward arc ends (in time order: starts) where the run went, 300 s after the start
+    final = np.array(results["spacecraft"]["Sat"]["state"])
+    assert np.allclose(segs[-1].states[-1], final, atol=1e-9)
+    assert np.allclose(segs[1].states[-1], segs[0].states[-1], atol=1e-9)  # backward arc starts at 600 s
