@@ -488,6 +488,86 @@ def bodies_at(ts, model, out):
 
 
 @njit(cache=True)
+def pass_through_scan(ts, ys, rows, nsc, nd, model, out_s):
+    """First step ``[i, i+1]`` in which a spacecraft passes its closest approach to a body with a
+    radius (relative r.v from < 0 to > 0) and the cubic Hermite interpolant of the relative
+    position dips inside the radius.
+
+    Returns ``(i, sc, body)`` (body -1 central, k point mass; i = -1 if none) and writes up to 5
+    step fractions in ``out_s`` where the interpolant is inside (unused entries -1).
+    """
+    rad_c = model[1]
+    pm_tab = model[3]
+    pm_rad = model[4]
+    npm = pm_tab.shape[0]
+    nb = model[5].shape[0]
+    wr = model[9]
+    wv = model[10]
+    prev = np.empty((npm + 1, nsc, 6))
+    cur = np.empty((npm + 1, nsc, 6))
+    ns = 65
+    for i in range(rows):
+        if nb > 0:
+            _bodies_eval(ts[i], model[5], model[6], model[7], wr, wv, True)
+        for k in range(npm + 1):
+            for sc in range(nsc):
+                o = sc * nd
+                for q in range(6):
+                    b = 0.0
+                    if k > 0:
+                        b = wr[pm_tab[k - 1], q] if q < 3 else wv[pm_tab[k - 1], q - 3]
+                    cur[k, sc, q] = ys[i, o + q] - b
+        if i > 0:
+            h = ts[i] - ts[i - 1]
+            for k in range(npm + 1):
+                radius = rad_c if k == 0 else pm_rad[k - 1]
+                if radius <= 0.0:
+                    continue
+                for sc in range(nsc):
+                    rv0 = 0.0
+                    rv1 = 0.0
+                    for q in range(3):
+                        rv0 += prev[k, sc, q] * prev[k, sc, 3 + q]
+                        rv1 += cur[k, sc, q] * cur[k, sc, 3 + q]
+                    if not (rv0 < 0.0 and rv1 > 0.0):
+                        continue
+                    nin = 0
+                    first = -1
+                    last = -1
+                    for j in range(ns):
+                        u = j / (ns - 1.0)
+                        u2 = u * u
+                        u3 = u2 * u
+                        h00 = 2 * u3 - 3 * u2 + 1
+                        h10 = (u3 - 2 * u2 + u) * h
+                        h01 = -2 * u3 + 3 * u2
+                        h11 = (u3 - u2) * h
+                        d2 = 0.0
+                        for q in range(3):
+                            pq = (h00 * prev[k, sc, q] + h10 * prev[k, sc, 3 + q] + h01 * cur[k, sc, q]
+                                  + h11 * cur[k, sc, 3 + q])
+                            d2 += pq * pq
+                        if d2 < radius * radius:
+                            if first < 0:
+                                first = j
+                            last = j
+                            nin += 1
+                    if nin > 0:
+                        for m in range(out_s.shape[0]):
+                            out_s[m] = -1.0
+                        cnt = min(out_s.shape[0], nin)
+                        for m in range(cnt):
+                            jj = first + int(round(m * (last - first) / max(cnt - 1, 1)))
+                            out_s[m] = jj / (ns - 1.0)
+                        return i - 1, sc, k - 1
+        for k in range(npm + 1):
+            for sc in range(nsc):
+                for q in range(6):
+                    prev[k, sc, q] = cur[k, sc, q]
+    return -1, -1, -2
+
+
+@njit(cache=True)
 def body_distance(t, y, sc, nd, body, model):
     """Distance (km) of spacecraft ``sc`` from ``body`` (-1 central, else point-mass index)."""
     o = sc * nd

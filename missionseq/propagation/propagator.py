@@ -17,7 +17,7 @@ from scipy.optimize import brentq
 from missionseq.dynamics.forces import ChebTableLike, build_model, table_bodies, thrust_table
 from missionseq.dynamics.thrust import ThrustSpec
 from missionseq.kernels import integrators as _k
-from missionseq.kernels.rhs import ND_PLAIN, ND_STM, bodies_at, body_distance, body_states, rhs
+from missionseq.kernels.rhs import ND_PLAIN, ND_STM, body_distance, body_states, pass_through_scan, rhs
 from missionseq.kernels.tableaus import tableau
 from missionseq.propagation.dense import hermite_states
 from missionseq.propagation.errors import (AccuracyError, ImpactError, MassDepletedError,
@@ -478,53 +478,25 @@ class Run:
         """First step in which a spacecraft enters and leaves a body between two step ends.
 
         Closest approach inside a step (relative r.v from < 0 to > 0) is checked on the cubic
-        Hermite interpolant of the relative position; a minimum below the radius is confirmed on
-        an integrated state. Returns ``(row, sc, body, t, y)`` with ``y`` inside the body, or None.
+        Hermite interpolant of the relative position (compiled scan); a dip below the radius is
+        confirmed on an integrated state. Returns ``(row, sc, body, t, y)`` with ``y`` inside the
+        body, or None.
         """
+        if not self.prop.spec.force_model.impact_check or rows < 2:
+            return None
+        svals = np.full(5, -1.0)
+        i, sc, k = pass_through_scan(out_t, out_y, rows, self.n, self.nd, self.model, svals)
+        if i < 0:
+            return None
         fm = self.prop.spec.force_model
-        if not fm.impact_check or rows < 2:
-            return None
-        n, nd = self.n, self.nd
-        radii = [(-1, fm.radius(fm.central_body))] + [(k, fm.radius(b)) for k, b in enumerate(fm.point_masses)]
-        ts = out_t[:rows]
-        Y = out_y[:rows].reshape(rows, n, nd)[:, :, :6]
-        bstates = None
-        best = None
-        for k, radius in radii:
-            if radius <= 0.0:
-                continue
-            if k < 0:
-                rel = Y
-            else:
-                if bstates is None:
-                    bstates = np.empty((rows, self.model[5].shape[0], 6))
-                    bodies_at(np.ascontiguousarray(ts), self.model, bstates)
-                rel = Y - bstates[:, None, int(self.model[3][k]), :]
-            rv = np.einsum("ksi,ksi->ks", rel[:, :, :3], rel[:, :, 3:])
-            cand = np.argwhere((rv[:-1] < 0.0) & (rv[1:] > 0.0))
-            for i, sc in cand:
-                if best is not None and i >= best[0]:  # rows are in integration order
-                    continue
-                h = ts[i + 1] - ts[i]
-                s_ = np.linspace(0.0, 1.0, 65)
-                d0, u0, d1, u1 = rel[i, sc, :3], rel[i, sc, 3:], rel[i + 1, sc, :3], rel[i + 1, sc, 3:]
-                s2, s3 = s_ * s_, s_ * s_ * s_
-                p = (np.outer(2 * s3 - 3 * s2 + 1, d0) + np.outer(s3 - 2 * s2 + s_, h * u0)
-                     + np.outer(-2 * s3 + 3 * s2, d1) + np.outer(s3 - s2, h * u1))
-                inside = np.flatnonzero(np.linalg.norm(p, axis=1) < radius)
-                if inside.size == 0:
-                    continue
-                # confirm on integrated states at a few of the interpolated inside points
-                for j in np.unique(inside[np.linspace(0, inside.size - 1, min(5, inside.size)).astype(int)]):
-                    t_in = ts[i] + s_[j] * h
-                    y_in = self._integrate_to(ts[i], out_y[i], t_in)
-                    if body_distance(t_in, y_in, int(sc), nd, k, self.model) < radius:
-                        best = (int(i), int(sc), k, float(t_in), y_in)
-                        break
-        if best is None:
-            return None
-        i, sc, k, t_min, y_min = best
-        return i, sc, k, t_min, y_min
+        radius = fm.radius(fm.central_body if k < 0 else fm.point_masses[k])
+        h = out_t[i + 1] - out_t[i]
+        for sv in svals[svals >= 0.0]:
+            t_in = out_t[i] + sv * h
+            y_in = self._integrate_to(out_t[i], out_y[i], t_in)
+            if body_distance(t_in, y_in, sc, self.nd, k, self.model) < radius:
+                return i, sc, k, float(t_in), y_in
+        return None  # the interpolant dipped inside, the integrated trajectory did not
 
     # -- failures located like events ---------------------------------------------------------
     def _failure_g(self, st: int, info: int, info2: int) -> Callable[[float, np.ndarray], float]:
