@@ -182,9 +182,31 @@ class Executor:
             raise RunError("R110", "For loop step is zero", s.span)
         ref = self.checked.refs[s.var]
         n = int(np.floor((end - start) / step + 1e-12)) + 1
-        for i in range(max(n, 0)):
-            params.write(ref, start + i * step, self.world, self.frames)
-            self.run(s.body)
+        bar = self._loop_progress(s, n)
+        try:
+            for i in range(max(n, 0)):
+                params.write(ref, start + i * step, self.world, self.frames)
+                self.run(s.body)
+                if bar is not None:
+                    bar.set(i + 1)
+        finally:
+            if bar is not None:
+                bar.close()
+                self._loop_bar_open = False
+
+    def _loop_progress(self, s: A.ForBlock, n: int):
+        """A progress bar over the iterations of the outermost long loop (terminal only)."""
+        ctx = self.ctx
+        if n < 10 or ctx.quiet or not ctx.progress or ctx.silent or getattr(self, "_loop_bar_open", False):
+            return None
+        from missionseq.io.progress import ProgressBar
+
+        bar = ProgressBar(total=float(n), label=f"For {s.var.dotted}", unit="it", delay=1.0)
+        if not bar.enabled:
+            return None
+        bar.set(0.0)
+        self._loop_bar_open = True
+        return bar
 
     def _script(self, s: A.ScriptBlock) -> None:
         self.run(s.body)

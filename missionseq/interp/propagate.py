@@ -172,7 +172,10 @@ class PropagationService:
         masses = np.array([sc.total_mass for sc in sats])
         thrust, limits = self._thrust(sats, s.span)
         srp = np.array([[sc.cr, sc.srp_area] for sc in sats]) if setup.spec.force_model.srp is not None else None
-        run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp)
+        tangent = getattr(ex.ctx, "tangent", None)  # a solver's STM pass (missionseq.interp.derivatives)
+        tangent = tangent if tangent is not None and tangent.tracks(names) else None
+        y0 = np.concatenate([states[0], masses[:1]]) if tangent is not None else None
+        run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp, stm=tangent is not None)
         bar = self._progress(t0, bound)
         try:
             while True:
@@ -185,6 +188,8 @@ class PropagationService:
                         self._finish(names, sats, result, setup.central, masses)
                     raise self._positioned(exc, s) from exc
                 self._finish(names, sats, out, setup.central, masses)
+                if tangent is not None:
+                    tangent.segment(out.stm[0])
                 if out.fired is None:
                     if t_stop is None:
                         raise RunError("R307", "no stopping condition was met within 10 years of propagation",
@@ -193,7 +198,11 @@ class PropagationService:
                 if checks[out.fired] is None or checks[out.fired](out.t, out.states):
                     break
                 # a wrap-around of an angle, not a real crossing: continue past it
-                run = prop.start(out.t, out.states, out.masses, thrust=thrust, mass_limits=limits, srp=srp)
+                run = prop.start(out.t, out.states, out.masses, thrust=thrust, mass_limits=limits, srp=srp,
+                                 stm=tangent is not None)
+            if tangent is not None:
+                tangent.propagated(run, out, None if out.fired is None else events[out.fired], setup.central,
+                                   t0, y0)
         finally:
             if bar:
                 bar.close()
@@ -203,13 +212,15 @@ class PropagationService:
 
     def _progress(self, t0: float, t1: float):
         ctx = self.ex.ctx
-        if ctx.quiet or not ctx.progress or ctx.silent:
+        if ctx.quiet or not ctx.progress or ctx.silent or getattr(self.ex, "_loop_bar_open", False):
             return None
         from missionseq.io.progress import ProgressBar
 
-        bar = ProgressBar(total=abs(t1 - t0) / SECONDS_PER_DAY, label="Propagate", unit="day")
+        # shown only for propagations that take more than a second of wall time
+        bar = ProgressBar(total=abs(t1 - t0) / SECONDS_PER_DAY, label="Propagate", unit="day", delay=1.0)
         if not bar.enabled:
             return None
+        bar.set(0.0)
         bar.set_time = lambda t: bar.set(abs(t - t0) / SECONDS_PER_DAY)
         return bar
 

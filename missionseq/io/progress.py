@@ -72,7 +72,7 @@ class ProgressBar:
     def __init__(self, total: float | None, *, label: str = "", unit: str = "",
                  enabled: bool | None = None, stream: TextIO | None = None,
                  quiet: bool = False, width: int = 24, min_interval: float = 0.1,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] = time.monotonic, delay: float = 0.0) -> None:
         if total is not None and not total > 0:
             raise ValueError(f"progress total must be positive or None, got {total}")
         self.total = None if total is None else float(total)
@@ -91,6 +91,9 @@ class ProgressBar:
         self._last_draw = -math.inf
         self._last_len = 0
         self._drawn_value = math.nan
+        #: nothing is drawn until this many seconds after the first update, so short tasks stay silent
+        self.delay = float(delay)
+        self._drawn = False
         self._closed = False
         self.draws = 0
 
@@ -107,6 +110,8 @@ class ProgressBar:
         self.value = float(value)
         self.extras.update(extras)
         done = self.total is not None and self.value >= self.total
+        if now - self._t0 < self.delay:
+            return
         if (done and self.value != self._drawn_value) or now - self._last_draw >= self.min_interval:
             self._draw(now)
 
@@ -163,6 +168,7 @@ class ProgressBar:
         self.stream.flush()
         self._last_len = len(line)
         self._last_draw = now
+        self._drawn = True
         self._drawn_value = self.value
         self.draws += 1
 
@@ -170,7 +176,7 @@ class ProgressBar:
         """Draw the final state and end the line (idempotent)."""
         if self._closed:
             return
-        if self.enabled and self._t0 is not None:
+        if self.enabled and self._t0 is not None and (self._drawn or self.delay == 0.0):
             self._draw(self._clock())
             self.stream.write("\n")
             self.stream.flush()
