@@ -25,6 +25,7 @@ from typing import Callable
 
 import numpy as np
 
+from missionseq.interp.derivatives import FINITE_DIFFERENCE, STM, analytic_for
 from missionseq.interp.executor import SolverPass, StopMission
 from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import RunError
@@ -122,14 +123,17 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     _check_specs(specs, varies)
     x0 = np.array([sp.x0 for sp in specs])
 
-    def run_pass(x: np.ndarray, silent: bool) -> SolverPass:
+    def run_pass(x: np.ndarray, silent: bool, tangent=None) -> SolverPass:
         world.restore(start)
         p = SolverPass(s.solver, {v: float(xi) for v, xi in zip(varies, x)})
         ex.ctx.passes.append(p)
         was = ex.ctx.silent
         ex.ctx.silent = silent or was
         try:
-            ex.run(s.body)
+            if tangent is None:
+                ex.run(s.body)
+            else:  # the STM pass of missionseq.interp.derivatives
+                tangent.run(s.body)
         finally:
             ex.ctx.silent = was
             ex.ctx.passes.pop()
@@ -152,9 +156,9 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         return
     try:
         if s.kind == "Target":
-            result, goals = _target(ex, s, specs, run_pass)
+            result, goals, analytic = _target(ex, s, specs, run_pass)
         else:
-            result, goals = _optimize(ex, s, specs, run_pass)
+            result, goals, analytic = _optimize(ex, s, specs, run_pass)
     except SolverError as exc:
         raise RunError("R401", f"{s.kind} {s.solver}: {exc.message}", _span_for(exc, s, varies, specs, ex)) from exc
     # the final pass, with outputs
@@ -162,7 +166,9 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     for v, xi in zip(varies, result.x):
         memory[(s, v)] = float(xi)
     entry = {
-        **base, "algorithm": result.algorithm, "derivative_method": result.derivative_method,
+        **base, "algorithm": result.algorithm,
+        "derivative_method": "Analytic" if analytic is not None else result.derivative_method,
+        "derivatives": STM if analytic is not None else FINITE_DIFFERENCE,
         "converged": bool(result.success), "status": str(getattr(result.status, "value", result.status)),
         "message": result.message, "iterations": int(result.nit), "function_evaluations": int(result.nfev),
         "variables": {sp.name: float(x) for sp, x in zip(specs, result.x)},
@@ -171,6 +177,8 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         "history": [_history(rec) for rec in result.history],
         "warnings": list(result.warnings),
     }
+    if analytic is not None:
+        entry["stm_passes"] = analytic.passes
     if s.kind == "Optimize":
         entry["ipopt_options"] = {k: (v if isinstance(v, (int, float, str)) else str(v))
                                   for k, v in dict(result.options).items()}
@@ -248,8 +256,11 @@ def _target(ex, s, specs, run_pass):
         if not t > 0.0:
             raise RunError("R405", f"Achieve Tolerance must be > 0 (got {t:g})", a.span)
 
-    def residual(x):
-        p = run_pass(x, silent=True)
+    analytic, method = analytic_for(ex, s, str(dc["DerivativeMethod"]), run_pass)
+    newton = str(dc["Algorithm"]) == "NewtonRaphson"
+
+    def residual(x):  # Newton-Raphson with STM derivatives: the nominal pass is the STM pass
+        p = analytic.evaluate(x) if (analytic is not None and newton) else run_pass(x, silent=True)
         missing = [a for a in achieves if a not in p.achieved]
         if missing:
             raise RunError("R403", "this Achieve was not reached in a solver pass (is it inside an If?)",
@@ -257,9 +268,10 @@ def _target(ex, s, specs, run_pass):
         return np.array([p.achieved[a] - p.desired[a] for a in achieves])
 
     result = solve(residual, specs, tolerances, goal_names=_unique([_named(a, a.goal) for a in achieves]),
-                   algorithm=str(dc["Algorithm"]), derivative_method=str(dc["DerivativeMethod"]),
-                   max_iterations=int(dc["MaximumIterations"]))
-    return result, _target_goals(ex, s)
+                   algorithm=str(dc["Algorithm"]), derivative_method=method,
+                   max_iterations=int(dc["MaximumIterations"]),
+                   jacobian=None if analytic is None else analytic.jacobian(achieves))
+    return result, _target_goals(ex, s), analytic
 
 
 def _constraints(s: A.SolverBlock) -> list:
@@ -329,10 +341,12 @@ def _optimize(ex, s, specs, run_pass):
                            missing[0].span)
         return (p.objective if has_objective else 0.0), np.array([p.constraints[c] for c in constraints])
 
+    analytic, method = analytic_for(ex, s, derivative_method_for(otype, fields), run_pass)
     result = optimize(evaluate, specs, [c.op for c in constraints], np.zeros(len(constraints)),
                       constraint_names=_unique([_constraint_name(c) for c in constraints]),
-                      derivative_method=derivative_method_for(otype, fields), options=options)
-    return result, _optimize_goals(ex, s)
+                      derivative_method=method, options=options,
+                      gradient=None if analytic is None else analytic.gradient(constraints, has_objective))
+    return result, _optimize_goals(ex, s), analytic
 
 
 def _solver_report(ex, s, entry) -> None:

@@ -274,13 +274,14 @@ ORBIT_VIEW = TypeSpec("OrbitView", {
 DIFFERENTIAL_CORRECTOR = TypeSpec("DifferentialCorrector", {
     "ShowProgress": _bool(True), "ReportStyle": _enum("Normal", "Normal", "Concise", "Verbose", "Debug"),
     "ReportFile": _str(""), "MaximumIterations": _int(25, lo=1),
-    "DerivativeMethod": _enum("ForwardDifference", "ForwardDifference", "BackwardDifference", "CentralDifference"),
+    "DerivativeMethod": _enum("ForwardDifference", "ForwardDifference", "BackwardDifference", "CentralDifference",
+                               "Analytic"),
     "Algorithm": _enum("NewtonRaphson", "NewtonRaphson", "Broyden", "ModifiedBroyden"),
 }, category="solver")
 _OPT_COMMON = {
     "ShowProgress": _bool(True), "ReportStyle": _enum("Normal", "Normal", "Concise", "Verbose", "Debug"),
     "ReportFile": _str(""), "MaximumIterations": _int(200, lo=1),
-    "DerivativeMethod": _enum("ForwardDifference", "ForwardDifference", "CentralDifference"),
+    "DerivativeMethod": _enum("ForwardDifference", "ForwardDifference", "CentralDifference", "Analytic"),
     "Tolerance": _real(1e-8, lo=0.0, lo_open=True), "FeasibilityTolerance": _real(1e-6, lo=0.0, lo_open=True),
     "OptimalityTolerance": _real(1e-8, lo=0.0, lo_open=True), "MaximumFunctionEvals": _int(1000, lo=1),
 }
