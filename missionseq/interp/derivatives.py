@@ -172,6 +172,9 @@ def recognise(ex, s: A.SolverBlock) -> Plan:
             check_expr(c.lhs, "a NonlinearConstraint")
             check_expr(c.rhs, "a NonlinearConstraint")
         elif isinstance(c, A.Propagate):
+            for st in c.stops:  # a stop time or value that depends on a varied quantity is not modelled
+                if st.value is not None:
+                    check_expr(st.value, "a stopping value", constant=True)
             names = [n.parts[0] for g in c.groups for n in g.spacecraft]
             if sat not in names:
                 continue
@@ -182,8 +185,6 @@ def recognise(ex, s: A.SolverBlock) -> Plan:
                 ref = ex.checked.refs[st.param]
                 if ref.kind != "sc" or ref.owner != sat:
                     raise NotDifferentiable(f"a Propagate stops on {ref.label}")
-                if st.value is not None:
-                    check_expr(st.value, "a stopping value", constant=True)
                 if ref.name in _ELAPSED:
                     kinds.add("elapsed")
                 elif SPACECRAFT_PARAMETERS[ref.name].dependency == "none":
@@ -443,16 +444,17 @@ class Tangent:
 def _derivative(at, f0: float, h: float, angle: bool = False) -> float:
     """Central difference of ``at(d)`` (the value with one input moved by ``d``) at 0.
 
-    Near a kink of the function (a norm such as ``ECC`` close to 0, where the step is larger
-    than the value) the one-sided differences disagree; the step is then shrunk (by 100, at most
-    three times) so that the derivative of the smooth side of the kink is returned.
+    Near the kink of a norm (``ECC`` or ``RMAG`` close to 0, within a step of it) the one-sided
+    differences have opposite signs and exceed the value itself; the step is then shrunk (by 100,
+    at most three times) so that the derivative on the value's side of the kink is returned. A
+    smooth extremum (changes much smaller than the value) keeps its step.
     """
     def wrap(d: float) -> float:
         return (d + 180.0) % 360.0 - 180.0 if angle else d
 
     for _ in range(4):
         up, down = wrap(at(h) - f0), wrap(f0 - at(-h))
-        if abs(up - down) <= 0.05 * (abs(up) + abs(down)) or abs(up + down) == 0.0:
+        if not (up * down < 0.0 and max(abs(up), abs(down)) > 0.1 * abs(f0)):
             break
         h *= 1e-2
     return (up + down) / (2 * h)

@@ -63,6 +63,13 @@ def kepler(r0, v0, dt: float, mu: float = MU) -> tuple[np.ndarray, np.ndarray]:
     return r, fd * r0 + gd * v0
 
 
+def hohmann(r1: float, r2: float) -> tuple[float, float]:
+    """Vis-viva ΔVs (km/s) of the Hohmann transfer between circular orbits r1 < r2 (km)."""
+    a = (r1 + r2) / 2
+    return (math.sqrt(MU * (2 / r1 - 1 / a)) - math.sqrt(MU / r1),
+            math.sqrt(MU / r2) - math.sqrt(MU * (2 / r2 - 1 / a)))
+
+
 def lambert_velocity(r0, r1, dt: float, guess) -> np.ndarray:
     """Initial velocity reaching ``r1`` from ``r0`` in ``dt`` (root of the Kepler map)."""
     sol = root(lambda v: kepler(r0, v, dt)[0] - r1, guess, method="hybr", tol=1e-14)
@@ -240,10 +247,7 @@ def test_optimize_with_stm_gradients_finds_the_hohmann_transfer(tmp_path):
     text = text.replace("NLP.DerivativeMethod = CentralDifference;", "NLP.DerivativeMethod = Analytic;")
     assert "Analytic" in text
     (entry,) = run_text(text, tmp_path)["solvers"]
-    r1, r2 = 7000.0, 42164.0
-    a = (r1 + r2) / 2
-    dv1 = math.sqrt(MU * (2 / r1 - 1 / a)) - math.sqrt(MU / r1)
-    dv2 = math.sqrt(MU / r2) - math.sqrt(MU * (2 / r2 - 1 / a))
+    dv1, dv2 = hohmann(7000.0, 42164.0)
     assert entry["converged"] and entry["derivatives"] == "stm"
     v = entry["variables"]
     assert abs(v["TOI.Element1"] - dv1) < 1e-7 and abs(v["GOI.Element1"] - dv2) < 1e-7
@@ -254,10 +258,7 @@ def test_target_hohmann_with_stm_derivatives(tmp_path):
     text = (ROOT / "missions/examples/target_hohmann.mission").read_text()
     text = text.replace("DC.DerivativeMethod = ForwardDifference;", "DC.DerivativeMethod = Analytic;")
     (entry,) = run_text(text, tmp_path)["solvers"]
-    r1, r2 = 7000.0, 42164.0
-    a = (r1 + r2) / 2
-    dv1 = math.sqrt(MU * (2 / r1 - 1 / a)) - math.sqrt(MU / r1)
-    dv2 = math.sqrt(MU / r2) - math.sqrt(MU * (2 / r2 - 1 / a))
+    dv1, dv2 = hohmann(7000.0, 42164.0)
     assert entry["converged"] and entry["derivatives"] == "stm"
     assert entry["function_evaluations"] == entry["iterations"]  # one (STM) pass per nominal pass
     assert abs(entry["variables"]["TOI.Element1"] - dv1) < 1e-6
@@ -280,3 +281,45 @@ def test_default_stays_forward_difference(tmp_path):
     text = lambert_script().replace("DC.DerivativeMethod = Analytic;\n", "")
     (entry,) = run_text(text, tmp_path)["solvers"]
     assert entry["derivatives"] == "finite-difference" and entry["derivative_method"] == "ForwardDifference"
+
+
+HARDWARE = """Sat.DryMass = 500;
+Sat.Tanks = {Fuel};
+Sat.Thrusters = {Engine};
+Create ChemicalTank Fuel;
+Fuel.FuelMass = 400;
+Create ChemicalThruster Engine;
+Engine.CoordinateSystem = Local;
+Engine.Origin = Earth;
+Engine.Axes = VNB;
+Engine.ThrustDirection1 = 1;
+Engine.ThrustDirection2 = 0.3;
+Engine.DecrementMass = true;
+Engine.Tank = {Fuel};
+Engine.C1 = 200;
+Engine.K1 = 300;
+Create FiniteBurn Raise;
+Raise.Thrusters = {Engine};
+"""
+
+
+def test_finite_burn_with_time_stops_jacobian_matches_finite_differences(tmp_path):
+    """A VNB finite burn (thrust partials in the STM, mass flow) before the coast."""
+    extra = ("BeginFiniteBurn Raise(Sat);\n   Propagate Prop(Sat) {Sat.ElapsedSecs = 400};\n"
+             "   EndFiniteBurn Raise(Sat);")
+    text = lambert_script(fm=DE421_FM, extra=extra).replace("Create Propagator Prop;", HARDWARE + "Create Propagator Prop;")
+    f = block_passes(text, tmp_path)
+    x = V_GUESS.copy()
+    r_ballistic = kepler(R0, x, T_FLIGHT)[0] - R_TARGET
+    r, J = f(x, tangent=True)
+    assert np.max(np.abs(r - r_ballistic)) > 10.0  # the burn matters
+    assert rel(J, central_fd(f, x, 1e-3)) < 2e-6
+
+
+def test_varied_burn_duration_falls_back(tmp_path):
+    text = (ROOT / "missions/examples/finite_burn_apogee.mission").read_text()
+    text = text.replace("DC.MaximumIterations = 20;", "DC.MaximumIterations = 20;\nDC.DerivativeMethod = Analytic;")
+    results = run_text(text, tmp_path)
+    (entry,) = results["solvers"]
+    assert entry["converged"] and entry["derivatives"] == "finite-difference"
+    assert any("warning[W403]" in w and "BurnDuration" in w for w in results["warnings"])
