@@ -49,6 +49,8 @@ class RunContext:
     passes: list[SolverPass] = field(default_factory=list)
     solver_results: list[dict] = field(default_factory=list)
     analysis_results: list[dict] = field(default_factory=list)
+    #: the STM ("tangent") pass of a solver body while it runs (missionseq.interp.derivatives.Tangent)
+    tangent: object | None = None
 
 
 class Executor:

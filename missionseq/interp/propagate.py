@@ -172,7 +172,7 @@ class PropagationService:
         masses = np.array([sc.total_mass for sc in sats])
         thrust, limits = self._thrust(sats, s.span)
         srp = np.array([[sc.cr, sc.srp_area] for sc in sats]) if setup.spec.force_model.srp is not None else None
-        tangent = getattr(ex.ctx, "tangent", None)  # a solver's STM pass (missionseq.interp.derivatives)
+        tangent = ex.ctx.tangent  # a solver's STM pass (missionseq.interp.derivatives), or None
         tangent = tangent if tangent is not None and tangent.tracks(names) else None
         y0 = np.concatenate([states[0], masses[:1]]) if tangent is not None else None
         run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp, stm=tangent is not None)
