@@ -160,9 +160,13 @@ def initial_world(res: Resources, frames) -> World:
         dims = checked.objects[n].dims
         shape = (dims[0], dims[1]) if len(dims) == 2 else (dims[0], 1)
         a = np.zeros(shape)
-        given = res.values[n].get("")
-        if given is not None:
-            a[...] = np.array(given, dtype=float).reshape(shape)
+        for path, value, _span in checked.assignments.get(n, []):  # in source order, as GMAT applies them
+            if path == ():
+                a[...] = np.array(literal(value), dtype=float).reshape(shape)
+            else:  # "(i,j)" or "(k)": one element, 1-based (k counts down the columns, as in MATLAB)
+                idx = [int(i) - 1 for i in path[0].strip("()").split(",")]
+                r, c = (idx[0], idx[1]) if len(idx) == 2 else np.unravel_index(idx[0], shape, order="F")
+                a[r, c] = float(literal(value))
         arrays[n] = a
     strings = {n: str(res.values[n].get("", res.values[n].get("Value", ""))) for n in checked.of_type("String")}
     fields: dict[tuple[str, str], object] = {}

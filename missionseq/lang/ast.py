@@ -177,6 +177,8 @@ class FieldAssign:
     target: Name
     value: Expr
     span: Span
+    #: ``A(1, 2) = 5`` in the resource section: the element's indices (1-based), else empty
+    indices: tuple["Expr", ...] = ()
 
 
 # --------------------------------------------------------------------------------------------

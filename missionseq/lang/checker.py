@@ -191,6 +191,9 @@ class _Checker:
             return
         if obj.type_name.startswith("?") or (obj.type_name in S.TYPES and S.TYPES[obj.type_name].unmodelled):
             return  # unknown/unmodelled type: fields ignored (warned at Create)
+        if stmt.indices:
+            self._assign_array_element(obj, stmt)
+            return
         if len(parts) == 1:
             self._assign_data_object(obj, stmt)
             return
@@ -202,6 +205,28 @@ class _Checker:
             return
         if self._check_value(spec, stmt.value, ".".join(parts), obj):
             self.assignments.setdefault(obj.name, []).append((tuple(parts[1:]), stmt.value, stmt.span))
+
+    def _assign_array_element(self, obj: ObjectInfo, stmt: A.FieldAssign) -> None:
+        """``A(i, j) = v`` in the resource section: literal 1-based indices within the dimensions."""
+        if obj.type_name != "Array" or len(stmt.target.parts) != 1:
+            self.bag.error("E113", f"only an Array element can be assigned with (...), and '{stmt.target.dotted}' "
+                                   f"is a {obj.type_name}", stmt.target.span)
+            return
+        shape = self._array_shape(obj)
+        idx = [self._literal_number(e) for e in stmt.indices]
+        if len(idx) not in (1, 2) or any(i is None or i != int(i) for i in idx):
+            self.bag.error("E116", f"Array '{obj.name}' takes one or two whole-number indices here", stmt.span)
+            return
+        limits = (shape[0] * shape[1],) if len(idx) == 1 else shape
+        for i, lim, e in zip(idx, limits, stmt.indices):
+            if not 1 <= i <= lim:
+                self.bag.error("E116", f"index {int(i)} is outside Array '{obj.name}' ({shape[0]}x{shape[1]})", e.span)
+                return
+        if self._literal_number(stmt.value) is None:
+            self.bag.error("E104", f"Array '{obj.name}' elements take a number here", stmt.value.span)
+            return
+        key = "(" + ",".join(str(int(i)) for i in idx) + ")"
+        self.assignments.setdefault(obj.name, []).append(((key,), stmt.value, stmt.span))
 
     def _assign_data_object(self, obj: ObjectInfo, stmt: A.FieldAssign) -> None:
         t = obj.type_name

@@ -28,8 +28,7 @@ E002  unexpected end of line or file; unbalanced block (``EndTarget`` without ``
 E003  ``#Include`` file missing or unreadable (also: the main script file cannot be read)
 E004  recursive ``#Include``
 E005  statement not allowed here: ``Create`` after ``BeginMissionSequence`` or inside a block, a
-      command before ``BeginMissionSequence``, a second ``BeginMissionSequence``, an array
-      element assignment in the resource section
+      command before ``BeginMissionSequence``, a second ``BeginMissionSequence``
 E006  a condition where a value is expected (``x = (a < b)``) or a value where a condition is
       expected (``If x``, ``(a < b) + 1``)
 E007  an array dimension in ``Create Array`` that is not a positive integer
@@ -1027,9 +1026,8 @@ class _Session:
             elif isinstance(it, ast.Assign) and not in_mission:
                 if isinstance(it.target, ast.Name):
                     resources.append(ast.FieldAssign(it.target, it.value, it.span))
-                else:
-                    self.bag.error("E005", "array elements can only be assigned in the mission sequence "
-                                           "(after BeginMissionSequence)", it.span)
+                else:  # A(1, 2) = 5: an Array element's initial value (the checker checks it is one)
+                    resources.append(ast.FieldAssign(it.target.func, it.value, it.span, tuple(it.target.args)))
             elif in_mission:
                 self.check_mission_assign(it)
                 if not isinstance(it, _BlockHead):

@@ -32,3 +32,11 @@ def test_each_spacecraft_has_its_own_copy(tmp_path):
     assert r["spacecraft"]["Sat"]["tanks"] == {"T": 5.0}
     assert r["spacecraft"]["S2"]["tanks"] == {"T": 1.0}
     assert r["spacecraft"]["S2"]["total_mass"] == 850.0 + 1.0
+
+
+def test_array_elements_set_in_the_resource_section_apply_in_order(tmp_path):
+    text = ("Create Array A[2,3] B[3,1]\nA = [1 2 3; 4 5 6]\nA(2,3) = 60\nB(2) = 7\nGMAT B(3,1) = -1\n"
+            "BeginMissionSequence\n")
+    r = run_checked(check(parse_text(text, "arr.mission")), tmp_path, quiet=True, progress=False)
+    assert r["variables"]["A"] == [[1, 2, 3], [4, 5, 60]]
+    assert r["variables"]["B"] == [[0], [7], [-1]]

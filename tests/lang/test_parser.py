@@ -467,7 +467,10 @@ def test_section_errors():
     assert errors("Maneuver B(S)\nBeginMissionSequence\n") == [(1, 1, "E005")]
     assert errors("x = 1\nBeginMissionSequence\nBeginMissionSequence\n") == [(3, 1, "E005")]
     assert errors("BeginMissionSequence\nIf 1 < 2\nCreate Variable v\nEndIf\n") == [(3, 1, "E005")]
-    assert errors("A(1, 1) = 2\nBeginMissionSequence\n") == [(1, 1, "E005")]
+    # GMAT lets the resource section set an Array element: it becomes an indexed FieldAssign
+    script = parse_text("A(1, 2) = 2\nBeginMissionSequence\n")
+    (fa,) = script.resources
+    assert fa.target.dotted == "A" and [e.value for e in fa.indices] == [1.0, 2.0] and fa.value.value == 2.0
     with pytest.raises(ScriptError) as info:
         parse_text("Creat Spacecraft Sat\nBeginMissionSequence\n")
     assert info.value.diagnostics[0].hint == "did you mean 'Create'?"
