@@ -1,6 +1,6 @@
 """Throughput of the covariance executors and their per-sample overhead.
 
-    python benchmarks/covariance_exec.py [--samples 200] [--ms 20] [--workers 2] [--json]
+    python benchmarks/covariance_exec.py [--samples 1000] [--ms 20] [--workers 2] [--json]
 
 * CPU-bound toy planner (``BusyPlanner``, about ``--ms`` ms of pure-Python/numpy work per sample):
   samples per second serially, on a process pool and on a Dask LocalCluster, each with
@@ -49,7 +49,7 @@ def digest(recs) -> bytes:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=200)
+    ap.add_argument("--samples", type=int, default=1000)
     ap.add_argument("--ms", type=float, default=20.0, help="work per sample of the CPU-bound planner (ms)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--overhead-samples", type=int, default=20000)

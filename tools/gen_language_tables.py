@@ -126,16 +126,23 @@ _HEAD = "| Field | Kind | Default | Allowed values / range | Notes |\n| --- | --
 
 def _fields_table(fields, prefix: str = "") -> list[str]:
     rows = [_HEAD]
-    gui = []
+    gui, unmodelled = [], []
     for name, spec in fields.items():
         if spec.kind == "gui":
             gui.append(name)
+            continue
+        if spec.kind == "unmodelled":
+            unmodelled.append(name)
             continue
         rows.append(_field_row(prefix + name, spec))
     out = rows if len(rows) > 1 else []
     if gui:
         out += ["", "GUI-only fields, accepted and ignored with warning W202: "
                 + ", ".join(_code(prefix + g) for g in gui) + "."]
+    if unmodelled:
+        out += ["", "GMAT fields of behaviour missionseq does not model (attitude, estimation, mass "
+                "properties), accepted and ignored with warning W207: "
+                + ", ".join(_code(prefix + g) for g in unmodelled) + "."]
     return out
 
 

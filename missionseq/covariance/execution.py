@@ -159,6 +159,21 @@ class _DaskBackend:
         self.n = 0
 
 
+_LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.admin.system-monitor.gil.enabled": False,
+    # the event-loop latency probe wakes every worker's loop thread (and so asks the sample's
+    # thread for the GIL) every 20 ms by default
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.tick.limit": "30s",
+    # keep Dask's one-thread BLAS settings, without its aggressive malloc trimming
+    # (MALLOC_TRIM_THRESHOLD_=65536), which slows planners that allocate many small arrays
+    "distributed.nanny.pre-spawn-environ": {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1},
+}
+
+
 class SampleExecutor:
     """An open executor (pool or cluster), reusable across several :func:`run_samples` calls.
 
@@ -189,11 +204,17 @@ class SampleExecutor:
         if address is None or address == "local":
             import logging
 
-            self._cluster = LocalCluster(
-                n_workers=self.workers, threads_per_worker=1, processes=True,
-                dashboard_address=":0", silence_logs=logging.ERROR,
-            )
-            self._client = Client(self._cluster)
+            import dask
+
+            # A local cluster shares the machine's cores with the samples: switch off the
+            # worker's statistical profiler (a 10 ms stack sampler holding the GIL) and slow the
+            # monitors and probes, which otherwise take a measurable share of a 2-core box.
+            with dask.config.set(_LOCAL_CLUSTER_CONFIG):
+                self._cluster = LocalCluster(
+                    n_workers=self.workers, threads_per_worker=1, processes=True,
+                    dashboard_address=":0", silence_logs=logging.ERROR,
+                )
+                self._client = Client(self._cluster)
         else:
             try:
                 self._client = Client(address, timeout=30)

@@ -13,7 +13,7 @@ import numpy as np
 
 from missionseq.interp import params
 from missionseq.lang import ast as A
-from missionseq.lang.checker import CheckedScript
+from missionseq.lang.checker import CheckedScript, canonical_function
 from missionseq.lang.diagnostics import RunError
 
 Value = object
@@ -156,9 +156,9 @@ class Compiler:
                                            f"{arr.shape[0]}x{arr.shape[1]}", span)
                 return float(arr[idx[0], idx[1]])
             return element
-        fn = FUNCTIONS[e.func.dotted]
+        name = canonical_function(e.func.dotted)
+        fn = FUNCTIONS[name]
         span = e.span
-        name = e.func.dotted
 
         def call(w):
             try:

@@ -125,5 +125,37 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
         local = frames.from_internal(sc.rv, sc.epoch, ref.dep).copy()
         local[_CART[ref.name]] = float(value)
         sc.rv = frames.to_internal(local, sc.epoch, ref.dep)
+    elif k == "sc" and (ref.name.endswith("ModJulian") or ref.name.endswith("Gregorian")):
+        from missionseq.time import to_tdb
+
+        sc = world.spacecraft[ref.owner]
+        sc.epoch = float(to_tdb(str(value) if ref.name.endswith("Gregorian") else float(value), ref.name))
+    elif k == "sc" and ref.name in _KEPLERIAN:
+        _set_keplerian(ref, float(value), world.spacecraft[ref.owner], frames)
     else:
         raise RunError("R104", f"{ref.label} cannot be set")
+
+
+_KEPLERIAN = ("SMA", "ECC", "INC", "RAAN", "AOP", "TA")
+
+
+def _set_keplerian(ref: ParamRef, value: float, sc, frames: FrameService) -> None:
+    """Change one Keplerian element of the osculating orbit, keeping the other five (GMAT sets
+    elements on the mission side the same way), in the frame or about the body the parameter names."""
+    from missionseq.frames.elements import cartesian_to_keplerian, keplerian_to_cartesian
+
+    if ref.dep in frames.constants:  # a body: its MJ2000Eq axes
+        local = frames.relative_to_body(sc.rv[None, :], np.array([sc.epoch]), ref.dep)[0]
+        mu = frames.constants[ref.dep]["mu"]
+        back = local - sc.rv  # offset to return to the internal frame
+    else:
+        local = np.asarray(frames.from_internal(sc.rv, sc.epoch, ref.dep), dtype=float)
+        mu = frames.origin_mu(ref.dep)
+        back = None
+    el = cartesian_to_keplerian(local, mu)
+    elements = {k: float(getattr(el, k)) for k in _KEPLERIAN}
+    elements[ref.name] = value
+    new = keplerian_to_cartesian(elements["SMA"], elements["ECC"], elements["INC"], elements["RAAN"],
+                                 elements["AOP"], elements["TA"], mu)
+    new = np.asarray(new, dtype=float)
+    sc.rv = new - back if back is not None else np.asarray(frames.to_internal(new, sc.epoch, ref.dep), dtype=float)

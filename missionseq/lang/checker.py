@@ -30,6 +30,7 @@ W203    plot-only command (ignored)
 W204    GMAT optimizer runs on IPOPT
 W205    output path escapes the output folder (written there by base name)
 W206    covariance repaired (opt-in ``CovarianceRepair``)
+W207    a real GMAT field missionseq does not model (attitude, estimation, mass properties): ignored
 ======  =====================================================================
 """
 from __future__ import annotations
@@ -56,10 +57,18 @@ SCALAR_FUNCTIONS = {
 MATRIX_FUNCTIONS = {"norm": 1, "cross": 2, "transpose": 1, "inv": 1, "det": 1, "dot": 2, "zeros": 2, "ones": 2,
                     "eye": 1}
 FUNCTIONS = {**SCALAR_FUNCTIONS, **MATRIX_FUNCTIONS}
+_FUNCTIONS_BY_LOWER = {name.lower(): name for name in FUNCTIONS}
+
+
+def canonical_function(name: str) -> str | None:
+    """The function a script means by ``name``: GMAT's math functions are case-insensitive
+    (``Abs``, ``Sqrt`` and ``abs``, ``sqrt`` are the same); None for an unknown name."""
+    return name if name in FUNCTIONS else _FUNCTIONS_BY_LOWER.get(name.lower())
 #: Math constants usable as bare names.
 CONSTANTS = {"pi"}
 
-PLOT_ONLY_COMMANDS = ("PenUp", "PenDown", "MarkPoint", "ClearPlot", "UpdateDynamicData", "Global")
+PLOT_ONLY_COMMANDS = ("PenUp", "PenDown", "MarkPoint", "ClearPlot", "UpdateDynamicData", "Global", "Write",
+                      "CommandEcho")
 
 VARY_OPTIONS = ("Perturbation", "Lower", "Upper", "MaxStep", "AdditiveScaleFactor", "MultiplicativeScaleFactor")
 ACHIEVE_OPTIONS = ("Tolerance",)
@@ -119,6 +128,7 @@ class _Checker:
         self.attached: dict[str, list[str]] = {}  # spacecraft -> hardware names
         self.hardware_owner: dict[str, str] = {}
         self._warned_types: set[str] = set()
+        self._warned_fields: set[tuple[str, str]] = set()
 
     # ---------------------------------------------------------------- resources
     def run(self) -> CheckedScript:
@@ -202,6 +212,13 @@ class _Checker:
             return
         if spec.kind == "gui":
             self.bag.warn("W202", f"GUI field '{'.'.join(parts[1:])}' is ignored", stmt.target.span)
+            return
+        if spec.kind == "unmodelled":
+            key = (obj.type_name, ".".join(parts[1:]))
+            if key not in self._warned_fields:
+                self._warned_fields.add(key)
+                self.bag.warn("W207", f"{obj.type_name} field '{key[1]}' is accepted but not modelled by "
+                                      "missionseq; it is ignored", stmt.target.span)
             return
         if self._check_value(spec, stmt.value, ".".join(parts), obj):
             self.assignments.setdefault(obj.name, []).append((tuple(parts[1:]), stmt.value, stmt.span))
@@ -515,6 +532,9 @@ class _Checker:
                     self._expr(it)
             case A.Toggle():
                 for t in s.targets:
+                    obj = self.objects.get(t.dotted)
+                    if obj is not None and obj.type_name in S.TYPES and S.TYPES[obj.type_name].unmodelled:
+                        continue  # toggling a subscriber missionseq does not model (warned at Create)
                     self._need(t.dotted, t.span, SUBSCRIBER_TYPES, "Toggle")
             case A.Stop():
                 pass
@@ -714,10 +734,12 @@ class _Checker:
             for a in e.args:
                 self._expr(a)
             return
-        if fname not in FUNCTIONS:
+        canon = canonical_function(fname) if len(e.func.parts) == 1 else None
+        if canon is None:
             self.bag.error("E112", f"unknown function '{fname}'", e.func.span,
                            did_you_mean(fname, list(FUNCTIONS) + [n for n, o in self.objects.items() if o.type_name == "Array"]))
             return
+        fname = canon
         if len(e.args) != FUNCTIONS[fname]:
             self.bag.error("E112", f"{fname} takes {FUNCTIONS[fname]} argument(s), not {len(e.args)}", e.span)
         self.calls[e] = "function"

@@ -95,6 +95,30 @@ def _str(default="", doc=""):
 
 GUI = FieldSpec("gui")
 ANY = FieldSpec("any")
+#: a real GMAT field of a behaviour missionseq does not model (attitude, estimation, SPAD...):
+#: accepted with one warning so GMAT's saved scripts load
+UNMODELLED = FieldSpec("unmodelled")
+
+
+def _unmodelled(*names: str) -> dict[str, FieldSpec]:
+    return {n: UNMODELLED for n in names}
+
+
+_ATTITUDE_FIELDS = (
+    "AttitudeDisplayStateType", "AttitudeRateDisplayStateType", "AttitudeCoordinateSystem", "EulerAngleSequence",
+    "EulerAngle1", "EulerAngle2", "EulerAngle3", "EulerAngleRate1", "EulerAngleRate2", "EulerAngleRate3",
+    "AngularVelocityX", "AngularVelocityY", "AngularVelocityZ", "Q1", "Q2", "Q3", "Q4", "Quaternion",
+    "MRP1", "MRP2", "MRP3", "DCM11", "DCM12", "DCM13", "DCM21", "DCM22", "DCM23", "DCM31", "DCM32", "DCM33",
+    "BodyAlignmentVectorX", "BodyAlignmentVectorY", "BodyAlignmentVectorZ", "BodyConstraintVectorX",
+    "BodyConstraintVectorY", "BodyConstraintVectorZ", "AttitudeReferenceBody", "AttitudeConstraintType",
+    "SpinRate", "SpinAxis", "InitialPrecessionAngle", "InitialSpinAngle", "NutationReferenceVector",
+    "PrecessionRate", "NutationAngle", "AttitudeSpiceKernelName", "SCClockSpiceKernelName",
+    "FrameSpiceKernelName", "OrbitSpiceKernelName", "EphemerisName", "ModelType",
+)
+_ESTIMATION_FIELDS = ("SolveFors", "CdSigma", "CrSigma", "EstimationStateType", "ProcessNoiseModel",
+                      "AddPlates", "SPADSRPInterpolationMethod", "SPADDragFile", "SPADDragScaleFactor",
+                      "SPADDragInterpolationMethod", "TLONG", "Cd_Sigma", "Cr_Sigma", "SPADSRPFile",
+                      "SPADSRPScaleFactor")
 
 _POINT_TYPES = ("Spacecraft", "LibrationPoint", "Barycenter", "GroundStation")
 _POINT_BUILTINS = CELESTIAL_BODIES + SPECIAL_POINTS
@@ -136,7 +160,8 @@ SPACECRAFT = TypeSpec(
         "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
                                   doc="opt-in repair of a non-PSD OrbitErrorCovariance (extension)"),
         "Id": _str("SatId"), "NAIFId": _int(), "NAIFIdReferenceFrame": _int(),
-        "SPADSRPFile": ANY, "SPADSRPScaleFactor": ANY, "Attitude": ANY,
+        "Attitude": ANY,
+        **_unmodelled(*_ATTITUDE_FIELDS, *_ESTIMATION_FIELDS),
         **_gui(),
     },
     doc="A spacecraft: epoch, orbit state, masses, hardware.",
@@ -145,6 +170,9 @@ SPACECRAFT = TypeSpec(
 _TANK_COMMON = {
     "FuelMass": _real(756.0, lo=0.0), "AllowNegativeFuelMass": _bool(False),
 }
+_MASS_PROPERTIES = _unmodelled(*(f"FuelCenterOfMass{a}" for a in "XYZ"),
+                                *(f"FuelMomentOfInertia{a}" for a in ("XX", "XY", "XZ", "YY", "YZ", "ZZ")))
+_TANK_COMMON.update(_MASS_PROPERTIES)
 CHEMICAL_TANK = TypeSpec("ChemicalTank", {
     **_TANK_COMMON, "Pressure": _real(1500.0, lo=0.0), "Temperature": _real(20.0),
     "RefTemperature": _real(20.0), "Volume": _real(0.75, lo=0.0), "FuelDensity": _real(1260.0, lo=0.0),
@@ -163,6 +191,7 @@ _THRUSTER_COMMON = {
     "DutyCycle": _real(1.0, lo=0.0, hi=1.0), "ThrustScaleFactor": _real(1.0, lo=0.0),
     "DecrementMass": _bool(False), "Tank": _list("ChemicalTank", "ElectricTank"),
     "MixRatio": FieldSpec("matrix", None), "GravitationalAccel": _real(9.81, lo=0.0, lo_open=True),
+    **_unmodelled("HWOriginInBCSX", "HWOriginInBCSY", "HWOriginInBCSZ"),
 }
 CHEMICAL_THRUSTER = TypeSpec("ChemicalThruster", {
     **_THRUSTER_COMMON,
@@ -183,7 +212,8 @@ _POWER = {"InitialMaxPower": _real(1.2, lo=0.0, doc="kW"), "PowerMargin": _real(
           "BusCoeff2": _real(0.0), "BusCoeff3": _real(0.0), "EpochFormat": ANY, "InitialEpoch": ANY,
           "DecayRate": _real(5.0)}
 SOLAR_POWER = TypeSpec("SolarPowerSystem", {**_POWER, **{f"SolarCoeff{i}": _real(0.0) for i in range(1, 6)},
-                                             "ShadowModel": ANY, "ShadowBodies": ANY})
+                                             "ShadowModel": ANY, "ShadowBodies": ANY,
+                                             **_unmodelled("Margin", "AnnualDecayRate")})
 NUCLEAR_POWER = TypeSpec("NuclearPowerSystem", dict(_POWER))
 
 IMPULSIVE_BURN = TypeSpec("ImpulsiveBurn", {

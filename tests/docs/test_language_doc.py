@@ -76,7 +76,7 @@ def test_every_resource_field_is_documented(type_name):
     spec = S.TYPES[type_name]
     for field, fs in spec.fields.items():
         assert f"`{field}`" in block, f"{type_name}.{field} missing from docs/language.md"
-        if fs.kind != "gui":
+        if fs.kind not in ("gui", "unmodelled"):  # listed in a sentence after the table
             row = next((ln for ln in block.splitlines() if ln.startswith(f"| `{field}` |")), None)
             assert row is not None, f"{type_name}.{field} has no table row"
             assert f"| {fs.kind} |" in row

@@ -112,7 +112,10 @@ def test_velocity_is_derivative_of_position(fake_ephem, cs, exact):
     # a spacecraft in straight-line inertial motion near the Earth; the transformed velocity
     # must equal the time derivative of the transformed position (fourth-order central difference)
     r0, v0 = np.array([50000.0, -20000.0, 10000.0]), np.array([0.3, 1.1, -0.2])
-    t0, h = 1.0e8, 20.0
+    # step: the difference's truncation error grows as (omega h)^4, its round-off (positions of
+    # 1.5e8 km for Sun-EMB origins, ~1e-7 km each) as 1/h; 20 s for the Earth's rotation, 2000 s
+    # for the slow Earth-Moon and Sun-Earth frames keeps both far below the tolerance
+    t0, h = 1.0e8, (20.0 if cs == "EarthFixed" else 2000.0)
 
     def pos(t):
         s = np.concatenate([r0 + v0 * (t - t0), v0])

@@ -1,0 +1,113 @@
+"""GMAT script habits that real scripts rely on: setting Keplerian elements and epochs in the
+mission sequence, case-insensitive math functions, unmodelled GMAT fields and commands."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from missionseq.frames.elements import cartesian_to_keplerian
+from missionseq.interp.run import run_checked
+from missionseq.lang.checker import check
+from missionseq.lang.parser import parse_text
+
+MU_EARTH = 398600.4415  # GMAT's default Earth mu (km^3/s^2)
+
+HEAD = """Create Spacecraft Sat;
+Sat.DateFormat = UTCGregorian;
+Sat.Epoch = '01 Jan 2020 00:00:00.000';
+Sat.CoordinateSystem = EarthMJ2000Eq;
+Sat.DisplayStateType = Keplerian;
+Sat.SMA = 7200;
+Sat.ECC = 0.01;
+Sat.INC = 28.5;
+Sat.RAAN = 40;
+Sat.AOP = 60;
+Sat.TA = 10;
+"""
+
+
+def run(text, tmp_path):
+    return run_checked(check(parse_text(text, "compat.mission")), tmp_path, quiet=True, progress=False)
+
+
+def elements_of(result):
+    rv = np.array(result["spacecraft"]["Sat"]["state"], dtype=float)
+    return cartesian_to_keplerian(rv, MU_EARTH)
+
+
+@pytest.mark.parametrize("name,value", [("SMA", 8000.0), ("ECC", 0.2), ("INC", 63.4), ("RAAN", 200.0),
+                                        ("AOP", 270.0), ("TA", 135.0)])
+def test_setting_one_keplerian_element_keeps_the_other_five(tmp_path, name, value):
+    r = run(HEAD + f"BeginMissionSequence;\nSat.{name} = {value}\n", tmp_path)
+    el = elements_of(r)
+    want = {"SMA": 7200.0, "ECC": 0.01, "INC": 28.5, "RAAN": 40.0, "AOP": 60.0, "TA": 10.0, name: value}
+    for k, v in want.items():
+        assert getattr(el, k) == pytest.approx(v, rel=1e-10, abs=1e-9), k
+
+
+def test_setting_an_element_about_another_body_uses_that_body(tmp_path):
+    # Sat.Earth.SMA names Earth explicitly; the same result as the default
+    a = elements_of(run(HEAD + "BeginMissionSequence;\nSat.Earth.SMA = 9000\n", tmp_path / "a"))
+    b = elements_of(run(HEAD + "BeginMissionSequence;\nSat.SMA = 9000\n", tmp_path / "b"))
+    assert a.SMA == pytest.approx(9000.0, rel=1e-12) and b.SMA == pytest.approx(9000.0, rel=1e-12)
+
+
+def test_setting_an_epoch_parameter_moves_the_epoch_not_the_state(tmp_path):
+    text = HEAD + """Create Variable tai utc x0 x1
+BeginMissionSequence;
+x0 = Sat.X
+Sat.UTCModJulian = 28000.5
+tai = Sat.TAIModJulian
+utc = Sat.UTCModJulian
+x1 = Sat.X
+"""
+    v = run(text, tmp_path)["variables"]
+    assert v["utc"] == pytest.approx(28000.5, abs=1e-10)
+    # GMAT ModJulian 28000.5 = 2017-08-28 (MJD 58000.5 - 29999.5); TAI - UTC = 37 s since 2017-01-01
+    assert (v["tai"] - v["utc"]) * 86400.0 == pytest.approx(37.0, abs=1e-5)
+    assert v["x1"] == v["x0"]
+
+
+def test_setting_a_gregorian_epoch(tmp_path):
+    text = HEAD + """Create Variable tt
+BeginMissionSequence;
+Sat.TAIGregorian = '01 Jan 2021 00:00:00.000'
+tt = Sat.TTModJulian
+"""
+    v = run(text, tmp_path)["variables"]
+    # TT = TAI + 32.184 s; GMAT ModJulian of 2021-01-01 00:00 = MJD 59215 - 29999.5
+    assert (v["tt"] - (59215.0 - 29999.5)) * 86400.0 == pytest.approx(32.184, abs=1e-5)
+
+
+def test_math_functions_are_case_insensitive(tmp_path):
+    text = "Create Variable a b c\nBeginMissionSequence;\na = Sqrt(16)\nb = Abs(-2.5)\nc = COS(0)\n"
+    v = run(text, tmp_path)["variables"]
+    assert (v["a"], v["b"], v["c"]) == (4.0, 2.5, 1.0)
+
+
+def test_unmodelled_gmat_fields_warn_once_per_type_and_field():
+    text = HEAD + """Create Spacecraft S2;
+Sat.Attitude = CoordinateSystemFixed;
+Sat.EulerAngle1 = 10;
+S2.EulerAngle1 = 20;
+Sat.Q1 = 0;
+Create ChemicalTank T;
+T.FuelCenterOfMassX = 0.1;
+BeginMissionSequence;
+"""
+    checked = check(parse_text(text, "w.mission"))
+    w207 = [d for d in checked.warnings if d.code == "W207"]
+    assert sorted(d.message.split("'")[1] for d in w207) == ["EulerAngle1", "FuelCenterOfMassX", "Q1"]
+
+
+def test_write_and_commandecho_are_ignored_with_a_warning():
+    checked = check(parse_text(HEAD + "BeginMissionSequence;\nWrite Sat\nCommandEcho On\n", "w.mission"))
+    assert [d.code for d in checked.warnings].count("W203") == 2
+
+
+def test_a_misspelled_function_is_still_an_error():
+    from missionseq.lang.diagnostics import ScriptError
+
+    with pytest.raises(ScriptError) as exc:
+        check(parse_text("Create Variable a\nBeginMissionSequence;\na = Sqr(16)\n", "f.mission"))
+    assert [d.code for d in exc.value.diagnostics] == ["E112"]
