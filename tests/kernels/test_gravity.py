@@ -11,7 +11,6 @@ Outside truths used here:
 from __future__ import annotations
 
 import math
-import time
 
 import mpmath
 import numpy as np
@@ -185,32 +184,3 @@ def test_order_truncation_and_degree_below_two():
     a0, G0 = _kernel(r, g, 1, 1)
     assert np.all(a0 == 0.0) and np.all(G0 == 0.0)
 
-
-def test_speed_report(capsys):
-    """Times the compiled kernel from a compiled loop (printed; generous bound)."""
-    from numba import njit
-
-    @njit
-    def loop(r, mu, R, C, S, n, wp):
-        a = np.zeros(3)
-        G = np.zeros((3, 3))
-        s = 0.0
-        for i in range(n):
-            r[0] += 1e-9
-            harmonic_accel(r, mu, R, C, S, 8, 8, a, G, wp)
-            s += a[0]
-        return s
-
-    g = load_gravity_field("JGM2", 8, 8)
-    r = np.array([7000.0, -1200.0, 3000.0])
-    out = []
-    for wp in (False, True):
-        loop(r, g.mu, g.radius, g.C, g.S, 10, wp)
-        n = 20000
-        t0 = time.perf_counter()
-        loop(r, g.mu, g.radius, g.C, g.S, n, wp)
-        dt = (time.perf_counter() - t0) / n
-        out.append(dt)
-    with capsys.disabled():
-        print(f"\n8x8 harmonic_accel: {out[0] * 1e9:.0f} ns, with partials {out[1] * 1e9:.0f} ns")
-    assert out[0] < 50e-6 and out[1] < 200e-6

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -583,14 +582,10 @@ def _generated_script(n_lines: int = 1000) -> str:
     return "\n".join(lines) + "\n"
 
 
-def test_parse_time_of_a_1000_line_script():
-    text = _generated_script()
-    parse_text(text)  # warm (grammar build)
-    t0 = time.process_time()
-    s = parse_text(text)
-    elapsed = time.process_time() - t0
+def test_a_1000_line_script_parses_completely():
+    # its speed is benchmarks/check_speed.py's business, not a unit test's
+    s = parse_text(_generated_script())
     assert len(s.mission) > 200
-    assert elapsed < 1.0, f"parsing 1000 lines took {elapsed:.2f} s of CPU (target < 0.3 s)"
 
 
 def test_parser_import_pulls_no_numerics():
