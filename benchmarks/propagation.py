@@ -12,7 +12,8 @@ Compared in one process (medians of repeated runs; compilation excluded, warm-up
   boundary (one compiled integrator, restarted per 4-day segment).
 Errors: final position against a converged reference (scipy DOP853 rtol 1e-13 with jplephem).
 
-Run: ``python benchmarks/propagation.py [--json] [--repeat N]``.
+Run: ``python benchmarks/propagation.py [--json] [--repeat N]``; ``--sweep`` times the engine's
+integrators and heyoka over their tolerances and prints the time ratio at equal accuracy.
 """
 from __future__ import annotations
 
@@ -136,8 +137,69 @@ def timed(fn, repeat: int) -> tuple[float, np.ndarray]:
     return statistics.median(ts), out
 
 
+ENGINE_SWEEP = [(integ, acc) for integ in ("PrinceDormand78", "PrinceDormand853", "RungeKutta89")
+                for acc in (1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8)]
+HEYOKA_SWEEP = (1e-15, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8)
+#: errors below this are not resolved by the reference (scipy rtol 1e-13 and heyoka tol 1e-15
+#: agree to about this level; printed by the sweep)
+ERROR_FLOOR_M = 2e-3
+
+
+def sweep(repeat: int, as_json: bool) -> None:
+    """Time against error for the engine's integrators and heyoka (ballistic case), and the
+    engine/heyoka time ratio at equal accuracy: for each heyoka tolerance, the fastest engine
+    configuration whose error is at most heyoka's (or the reference floor)."""
+    ref = scipy_run(False, 1e-13)
+    rows = []
+    table = None
+    for integ, acc in ENGINE_SWEEP:
+        prop = engine(integ, acc)
+        table = prop.table
+        t, r = timed(lambda: engine_run(prop, False), repeat)
+        rows.append({"method": f"engine {integ}", "setting": acc, "time_s": t,
+                     "err_m": float(np.linalg.norm(r - ref) * 1e3)})
+    hy_rows = []
+    for tol in HEYOKA_SWEEP:
+        ta = heyoka_setup(table, False, tol)
+        t, r = timed(lambda: heyoka_run(ta, table), repeat)
+        hy_rows.append({"method": "heyoka", "setting": tol, "time_s": t, "err_m": float(np.linalg.norm(r - ref) * 1e3),
+                        "r": r})
+    ref_gap = float(np.linalg.norm(hy_rows[0]["r"] - ref) * 1e3)
+    ratios = []
+    for h in hy_rows[1:]:
+        if h["err_m"] > 1.0:
+            continue
+        need = max(h["err_m"], ERROR_FLOOR_M)
+        ok = [e for e in rows if e["err_m"] <= need]
+        best = min(ok, key=lambda e: e["time_s"]) if ok else None
+        ratios.append({"heyoka_tol": h["setting"], "heyoka_s": h["time_s"], "heyoka_err_m": h["err_m"],
+                       "engine": None if best is None else f"{best['method'][7:]} {best['setting']:g}",
+                       "engine_s": None if best is None else best["time_s"],
+                       "engine_err_m": None if best is None else best["err_m"],
+                       "ratio": None if best is None else best["time_s"] / h["time_s"]})
+    for h in hy_rows:
+        h.pop("r")
+    if as_json:
+        print(json.dumps({"engine": rows, "heyoka": hy_rows, "reference_gap_m": ref_gap, "equal_accuracy": ratios}))
+        return
+    print(f"reference (scipy DOP853 rtol 1e-13) vs heyoka tol 1e-15: {ref_gap * 1e3:.2f} mm apart")
+    for e in rows + hy_rows:
+        print(f"{e['method']:26s} {e['setting']:8.0e}  {e['time_s'] * 1e3:7.3f} ms  {e['err_m']:10.4f} m")
+    print("equal accuracy (fastest engine configuration with error <= heyoka's, floor "
+          f"{ERROR_FLOOR_M * 1e3:g} mm):")
+    for q in ratios:
+        if q["engine"] is None:
+            print(f"  heyoka tol {q['heyoka_tol']:g} ({q['heyoka_err_m']:.4f} m, {q['heyoka_s'] * 1e3:.3f} ms): no engine "
+                  "configuration as accurate")
+            continue
+        print(f"  heyoka tol {q['heyoka_tol']:g}: {q['heyoka_s'] * 1e3:.3f} ms ({q['heyoka_err_m']:.4f} m)   engine "
+              f"{q['engine']}: {q['engine_s'] * 1e3:.3f} ms ({q['engine_err_m']:.4f} m)   ratio {q['ratio']:.2f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sweep", action="store_true",
+                    help="time against error for the engine's integrators and heyoka; ratio at equal accuracy")
     ap.add_argument("--json", action="store_true", help="print one JSON line (ballistic case)")
     ap.add_argument("--repeat", type=int, default=20)
     ap.add_argument("--integrator", default="PrinceDormand78")
@@ -145,6 +207,9 @@ def main() -> None:
     ap.add_argument("--error-control", default="RSSState", help="GMAT ErrorControl (default RSSState)")
     ap.add_argument("--heyoka-tol", type=float, default=1e-12)
     args = ap.parse_args()
+    if args.sweep:
+        sweep(args.repeat, args.json)
+        return
     results = {}
     prop = engine(args.integrator, args.accuracy, error_control=args.error_control)
     for thrust in (False, True):

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["cheb_posvel", "cheb_pos", "cheb_posvel_all", "cheb_eval_np", "segment_local"]
+__all__ = ["cheb_posvel", "cheb_posvel_all", "cheb_eval_np", "segment_local"]
 
 
 @njit(cache=True, inline="always")
@@ -81,16 +81,6 @@ def cheb_posvel(coef_b, t0, seg_len, t, out_r, out_v):
     out_v[0] = dx * scale
     out_v[1] = dy * scale
     out_v[2] = dz * scale
-
-
-@njit(cache=True)
-def cheb_pos(coef_b, t0, seg_len, t, out_r):
-    """Position only [km] of one body at TDB ``t`` (see :func:`cheb_posvel`)."""
-    i, u = _segment(coef_b.shape[0], t0, seg_len, t)
-    x, y, z, _, _, _ = _clenshaw3(coef_b[i], u, False)
-    out_r[0] = x
-    out_r[1] = y
-    out_r[2] = z
 
 
 @njit(cache=True)

@@ -51,7 +51,7 @@ _SIGMA = 0.9
 _REL_THRESHOLD = 0.1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, _nrt=False, error_model="numpy")
 def _error_norm(err, y0, y1, nsc, nd, err_ctrl):
     """GMAT's ``ODEModel::EstimateError`` over the Cartesian 3-vectors of every spacecraft."""
     worst = 0.0
@@ -88,7 +88,7 @@ def _error_norm(err, y0, y1, nsc, nd, err_ctrl):
     return worst
 
 
-@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath={"contract"})
 def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr,
             wr, wv, wk, ext, k, ytmp, y1, err):
     """One raw Runge-Kutta step of size ``h`` from ``(t, y)`` with ``f0 = f(t, y)`` given.
@@ -101,13 +101,12 @@ def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0
     for q in range(n):
         k[0, q] = f0[q]
     for i in range(1, s):
+        # stage state: one register accumulation per component (zero a[i, j] add exactly 0)
         for q in range(n):
-            ytmp[q] = y[q]
-        for j in range(i):
-            ha = h * a[i, j]
-            if ha != 0.0:
-                for q in range(n):
-                    ytmp[q] += ha * k[j, q]
+            acc = 0.0
+            for j in range(i):
+                acc += a[i, j] * k[j, q]
+            ytmp[q] = y[q] + h * acc
         rhs_core(t + c[i] * h, ytmp, k[i], nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg,
                  thr, wr, wv, wk, ext)
     for q in range(n):
@@ -177,6 +176,26 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
     info2 : int
         Body index for ``ST_IMPACT`` (-1 central body, k point mass).
     """
+    n = y.shape[0]
+    k = np.empty((b.shape[0], n))
+    ytmp = np.empty(n)
+    y1 = np.empty(n)
+    err = np.empty(n)
+    f0 = np.empty(n)
+    return _integrate_core(a, b, e, c, order, t, y, h, t_end, nsc, nd, model, tol, hmin, hmax,
+                           max_attempts, stop_if_violated, err_ctrl, max_steps, m_min, check_impact,
+                           record, out_t, out_y, out_f, k, ytmp, y1, err, f0)
+
+
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath={"contract"})
+def _integrate_core(a, b, e, c, order, t, y, h, t_end, nsc, nd, model, tol, hmin, hmax,
+                    max_attempts, stop_if_violated, err_ctrl, max_steps, m_min, check_impact,
+                    record, out_t, out_y, out_f, k, ytmp, y1, err, f0):
+    """:func:`integrate` on given work arrays ``k`` (stages, n) and ``ytmp, y1, err, f0`` (n,).
+
+    Compiled without numba's reference counting (``_nrt=False``: it allocates nothing), so the
+    step loop issues no atomic incref/decref calls on the arrays it passes around.
+    """
     mu_c = model[0]
     pm_mu = model[2]
     pm_tab = model[3]
@@ -189,12 +208,6 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
     wk = model[11]
     ext = model[12]
     n = y.shape[0]
-    s = b.shape[0]
-    k = np.empty((s, n))
-    ytmp = np.empty(n)
-    y1 = np.empty(n)
-    err = np.empty(n)
-    f0 = np.empty(n)
     direction = 1.0 if t_end >= t else -1.0
     h = abs(h)
     rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext)
@@ -223,6 +236,12 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
             if h >= remaining or remaining - h < 1e-9 * max(1.0, abs(t)):
                 h_try = remaining
                 final = True
+            else:
+                # step over exactly the representable interval [t, fl(t + h)]: epochs are TDB
+                # seconds (ulp 1.2e-7 s in 2025), and without this each step would add up to half
+                # an ulp of disagreement between the elapsed time and what was integrated (mass
+                # flow, thrust) - the final step already spans exactly t_end - t
+                h_try = abs((t + direction * h_try) - t)
             rk_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0,
                     cheb_seg, thr, wr, wv, wk, ext, k, ytmp, y1, err)
             if err_ctrl == ERR_NONE:

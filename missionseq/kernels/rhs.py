@@ -67,7 +67,11 @@ def _bodies_eval(t, cheb, t0, seg_len, wr, wv, want_vel):
     """Positions (and velocities) of all table bodies at ``t`` into ``wr`` (``wv``).
 
     Same Chebyshev evaluation as :func:`missionseq.kernels.chebyshev.cheb_posvel`, indexing the
-    4-D table directly (no array views: this is the innermost loop of the propagation).
+    4-D table directly (no array views: this is the innermost loop of the propagation). Pass
+    ``want_vel`` as a literal (``True``/``False``) so the inlined copy has no branch in the
+    Clenshaw loop; the three axes of a body run as three interleaved recurrences, each written
+    ``b_k = 2u b_{k+1} + (c_k - b_{k+2})`` so that only one fused multiply-add lies on the
+    loop-carried dependency chain.
     """
     nseg = cheb.shape[1]
     nc = cheb.shape[3]
@@ -80,22 +84,29 @@ def _bodies_eval(t, cheb, t0, seg_len, wr, wv, want_vel):
     two_u = 2.0 * u
     scale = 2.0 / seg_len
     for b in range(cheb.shape[0]):
-        for q in range(3):
-            b1 = 0.0
-            b2 = 0.0
-            d1 = 0.0
-            d2 = 0.0
-            for k in range(nc - 1, 0, -1):
-                if want_vel:
-                    d0 = 2.0 * b1 + two_u * d1 - d2
-                    d2 = d1
-                    d1 = d0
-                b0 = two_u * b1 - b2 + cheb[b, i, q, k]
-                b2 = b1
-                b1 = b0
-            wr[b, q] = u * b1 - b2 + cheb[b, i, q, 0]
+        x1 = y1 = z1 = 0.0
+        x2 = y2 = z2 = 0.0
+        dx1 = dy1 = dz1 = 0.0
+        dx2 = dy2 = dz2 = 0.0
+        for k in range(nc - 1, 0, -1):
             if want_vel:
-                wv[b, q] = (b1 + u * d1 - d2) * scale
+                dx0 = two_u * dx1 + (2.0 * x1 - dx2)
+                dy0 = two_u * dy1 + (2.0 * y1 - dy2)
+                dz0 = two_u * dz1 + (2.0 * z1 - dz2)
+                dx2, dy2, dz2 = dx1, dy1, dz1
+                dx1, dy1, dz1 = dx0, dy0, dz0
+            x0 = two_u * x1 + (cheb[b, i, 0, k] - x2)
+            y0 = two_u * y1 + (cheb[b, i, 1, k] - y2)
+            z0 = two_u * z1 + (cheb[b, i, 2, k] - z2)
+            x2, y2, z2 = x1, y1, z1
+            x1, y1, z1 = x0, y0, z0
+        wr[b, 0] = u * x1 + (cheb[b, i, 0, 0] - x2)
+        wr[b, 1] = u * y1 + (cheb[b, i, 1, 0] - y2)
+        wr[b, 2] = u * z1 + (cheb[b, i, 2, 0] - z2)
+        if want_vel:
+            wv[b, 0] = (u * dx1 + (x1 - dx2)) * scale
+            wv[b, 1] = (u * dy1 + (y1 - dy2)) * scale
+            wv[b, 2] = (u * dz1 + (z1 - dz2)) * scale
 
 
 @njit(cache=True)
@@ -183,9 +194,13 @@ ROT_EARTH = 1
 ROT_MOON = 2
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=True)
 def _body_rotation(t, ext):
-    """ICRF -> central-body-fixed rotation into ext[X_ROTM] (and its rate into ext[X_ROTD])."""
+    """ICRF -> central-body-fixed rotation into ext[X_ROTM] (and its rate into ext[X_ROTD]).
+
+    Reference counting on explicitly: numba passes ``_nrt=False`` of :func:`rhs_core` down to
+    the functions it calls unless they set it, and the orientation kernels allocate.
+    """
     if ext[X_ROT] == ROT_EARTH:
         earth_rotation(ext[X_ECOEF], ext[X_ET0], ext[X_ESEG], ext[X_LEAP], ext[X_TTMU], t,
                        ext[X_ROTM], ext[X_ROTD])
@@ -193,10 +208,11 @@ def _body_rotation(t, ext):
         moon_rotation(ext[X_MCOEF], ext[X_MT0], ext[X_MSEG], t, ext[X_ROTM], ext[X_ROTD])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, _nrt=True, error_model="numpy")
 def _ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
     """Harmonic and SRP accelerations of spacecraft ``s`` into ext[X_EA]; their partials are
-    added to the gravity gradient ``wk[G0:G0+9]`` when ``want_stm``."""
+    added to the gravity gradient ``wk[G0:G0+9]`` when ``want_stm``. (Reference counting on
+    explicitly, as in :func:`_body_rotation`: the harmonics kernel allocates.)"""
     ea = ext[X_EA]
     ea[0] = 0.0
     ea[1] = 0.0
@@ -313,10 +329,16 @@ def rhs(t, y, dy, nsc, nd, model):
              model[8], model[9], model[10], model[11], model[12])
 
 
-@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath={"contract"})
 def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext):
     """:func:`rhs` with the model unpacked (the integrators call this: taking the arrays from the
-    tuple once per integration, not once per evaluation, avoids reference-count traffic)."""
+    tuple once per integration, not once per evaluation, avoids reference-count traffic).
+
+    Compiled without numba's reference counting (``_nrt=False``; it allocates nothing): with
+    it, the array views of the inlined helpers cost atomic incref/decref calls on every
+    evaluation, more than half of the evaluation's time (measured 128 -> 54 ns per call on
+    the reference problem).
+    """
     npm = pm_mu.shape[0]
     nthr = thr.shape[0]
     if cheb.shape[0] > 0:
@@ -324,7 +346,10 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
         for k in range(nthr):
             if thr[k, T_ORIGIN] >= 0.0:
                 want_vel = True
-        _bodies_eval(t, cheb, cheb_t0, cheb_seg, wr, wv, want_vel)
+        if want_vel:  # two inlined copies, each without a branch in its Clenshaw loop
+            _bodies_eval(t, cheb, cheb_t0, cheb_seg, wr, wv, True)
+        else:
+            _bodies_eval(t, cheb, cheb_t0, cheb_seg, wr, wv, False)
     want_stm = nd == ND_STM
     grav_on, srp_on = ext_prepare(t, ext)
     for s in range(nsc):

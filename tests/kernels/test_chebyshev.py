@@ -6,7 +6,7 @@ import pytest
 from numpy.polynomial import chebyshev as C
 
 from missionseq.ephem.table import reexpansion_matrix
-from missionseq.kernels.chebyshev import cheb_eval_np, cheb_pos, cheb_posvel, cheb_posvel_all
+from missionseq.kernels.chebyshev import cheb_eval_np, cheb_posvel, cheb_posvel_all
 
 RNG = np.random.default_rng(7)
 
@@ -33,9 +33,6 @@ def test_posvel_matches_numpy_chebval_and_chebder(ncoef):
         rt, vt = truth(coef, t0, seg_len, t)
         assert np.allclose(r, rt, rtol=0, atol=1e-13)
         assert np.allclose(v, vt, rtol=0, atol=1e-17)
-        rp = np.empty(3)
-        cheb_pos(coef, t0, seg_len, t, rp)
-        assert np.array_equal(rp, r)
 
 
 def test_numpy_twin_matches_kernel():
@@ -52,10 +49,10 @@ def test_numpy_twin_matches_kernel():
 
 def test_velocity_is_derivative_of_position():
     coef = random_table()
-    r1, r2, r, v = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    r1, r2, r, v, w = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     t, h = 1234.5, 1e-3
-    cheb_pos(coef, 0.0, 1000.0, t + h, r1)
-    cheb_pos(coef, 0.0, 1000.0, t - h, r2)
+    cheb_posvel(coef, 0.0, 1000.0, t + h, r1, w)
+    cheb_posvel(coef, 0.0, 1000.0, t - h, r2, w)
     cheb_posvel(coef, 0.0, 1000.0, t, r, v)
     assert np.allclose((r1 - r2) / (2 * h), v, rtol=1e-6, atol=1e-9)
 

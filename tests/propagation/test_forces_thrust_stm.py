@@ -83,6 +83,21 @@ def test_rocket_equation_free_space():
     assert np.allclose(res.states[0, 3:] / np.linalg.norm(res.states[0, 3:]), [0, 0.6, 0.8], atol=1e-12)
 
 
+def test_mass_flow_follows_the_float_epochs_at_a_modern_epoch():
+    # at 2025 (TDB ~7.9e8 s past J2000) an epoch's ulp is 1.2e-7 s: every step must integrate over
+    # exactly the representable interval it advances, so the mass spent equals mdot times the
+    # elapsed float time at every step (no drift of half an ulp per step)
+    fm = ForceModelSpec("Earth", constants={"Earth": BodyConstants("Earth", 1e-12, 1.0, 0.0)})
+    p = Propagator(PropagatorSpec(IntegratorSpec("RungeKutta89", max_step=7.3), fm))
+    th = ThrustSpec((0.0, 0.6, 0.8), "MJ2000Eq", thrust_n=20.0, isp_s=220.0, decrement_mass=True, g=9.80665)
+    mdot = 20.0 / (9.80665 * 220.0)
+    t0 = 789008643.568
+    res = p.start(t0, np.array([1e4, 0.0, 0.0, 0.0, 0.0, 0.0]), [100.0], thrust=[[th]]).advance(t0 + 300.0)
+    assert res.nsteps >= 40
+    spent = 100.0 - res.samples_masses[:, 0]
+    np.testing.assert_allclose(spent, mdot * (res.samples_t - t0), rtol=0, atol=1e-12)
+
+
 def test_duty_cycle_and_scale_factor_gmat_semantics():
     th = ThrustSpec((1, 0, 0), "VNB", thrust_n=2.0, isp_s=200.0, duty_cycle=0.5, scale_factor=0.8,
                     decrement_mass=True)
