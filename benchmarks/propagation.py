@@ -10,7 +10,7 @@ Compared in one process (medians of repeated runs; compilation excluded, warm-up
 * heyoka: Taylor integrator; the Moon and Sun enter as the same Chebyshev segments as heyoka
   expressions in time whose coefficients are runtime parameters, updated at each segment
   boundary (one compiled integrator, restarted per 4-day segment).
-Errors: final position against a converged reference (scipy DOP853 rtol 1e-13 with jplephem).
+Errors: final position against a converged reference (scipy DOP853 rtol 2.3e-14, its smallest, with jplephem; within 0.5 mm of heyoka at tol 1e-15 and of the engine at 1e-14).
 
 Run: ``python benchmarks/propagation.py [--json] [--repeat N]``; ``--sweep`` times the engine's
 integrators and heyoka over their tolerances and prints the time ratio at equal accuracy.
@@ -140,36 +140,48 @@ def timed(fn, repeat: int) -> tuple[float, np.ndarray]:
 ENGINE_SWEEP = [(integ, acc) for integ in ("PrinceDormand78", "PrinceDormand853", "RungeKutta89")
                 for acc in (1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8)]
 HEYOKA_SWEEP = (1e-15, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8)
-#: errors below this are not resolved by the reference (scipy rtol 1e-13 and heyoka tol 1e-15
-#: agree to about this level; printed by the sweep)
-ERROR_FLOOR_M = 2e-3
+#: scipy's smallest accepted rtol (100 eps): the independent reference of every error
+REF_RTOL = 2.3e-14
 
 
 def sweep(repeat: int, as_json: bool) -> None:
     """Time against error for the engine's integrators and heyoka (ballistic case), and the
     engine/heyoka time ratio at equal accuracy: for each heyoka tolerance, the fastest engine
     configuration whose error is at most heyoka's (or the reference floor)."""
-    ref = scipy_run(False, 1e-13)
-    rows = []
+    ref = scipy_run(False, REF_RTOL)
+    # every configuration is timed once per round, rounds repeated: load from other jobs then
+    # falls on all configurations alike (medians over the rounds)
+    runs = []
     table = None
     for integ, acc in ENGINE_SWEEP:
         prop = engine(integ, acc)
         table = prop.table
-        t, r = timed(lambda: engine_run(prop, False), repeat)
-        rows.append({"method": f"engine {integ}", "setting": acc, "time_s": t,
-                     "err_m": float(np.linalg.norm(r - ref) * 1e3)})
-    hy_rows = []
+        runs.append(({"method": f"engine {integ}", "setting": acc}, lambda p=prop: engine_run(p, False)))
     for tol in HEYOKA_SWEEP:
         ta = heyoka_setup(table, False, tol)
-        t, r = timed(lambda: heyoka_run(ta, table), repeat)
-        hy_rows.append({"method": "heyoka", "setting": tol, "time_s": t, "err_m": float(np.linalg.norm(r - ref) * 1e3),
-                        "r": r})
+        runs.append(({"method": "heyoka", "setting": tol}, lambda ta=ta: heyoka_run(ta, table)))
+    finals = [fn() for _, fn in runs]  # warm-up (compilation excluded)
+    times: list[list[float]] = [[] for _ in runs]
+    for _ in range(repeat):
+        for i, (_, fn) in enumerate(runs):
+            t = time.perf_counter()
+            fn()
+            times[i].append(time.perf_counter() - t)
+    rows, hy_rows = [], []
+    for (info, _), r, ts in zip(runs, finals, times):
+        row = {**info, "time_s": statistics.median(ts), "err_m": float(np.linalg.norm(r - ref) * 1e3), "r": r}
+        (hy_rows if info["method"] == "heyoka" else rows).append(row)
+    for row in rows:
+        row.pop("r")
     ref_gap = float(np.linalg.norm(hy_rows[0]["r"] - ref) * 1e3)
+    # errors below twice the reference's own distance from the converged Taylor solution are
+    # not resolved
+    floor = max(2.0 * ref_gap, 1e-4)
     ratios = []
     for h in hy_rows[1:]:
         if h["err_m"] > 1.0:
             continue
-        need = max(h["err_m"], ERROR_FLOOR_M)
+        need = max(h["err_m"], floor)
         ok = [e for e in rows if e["err_m"] <= need]
         best = min(ok, key=lambda e: e["time_s"]) if ok else None
         ratios.append({"heyoka_tol": h["setting"], "heyoka_s": h["time_s"], "heyoka_err_m": h["err_m"],
@@ -180,13 +192,14 @@ def sweep(repeat: int, as_json: bool) -> None:
     for h in hy_rows:
         h.pop("r")
     if as_json:
-        print(json.dumps({"engine": rows, "heyoka": hy_rows, "reference_gap_m": ref_gap, "equal_accuracy": ratios}))
+        print(json.dumps({"engine": rows, "heyoka": hy_rows, "reference_gap_m": ref_gap, "floor_m": floor,
+                          "equal_accuracy": ratios}))
         return
-    print(f"reference (scipy DOP853 rtol 1e-13) vs heyoka tol 1e-15: {ref_gap * 1e3:.2f} mm apart")
+    print(f"reference (scipy DOP853 rtol {REF_RTOL:g}) vs heyoka tol 1e-15: {ref_gap * 1e3:.2f} mm apart")
     for e in rows + hy_rows:
         print(f"{e['method']:26s} {e['setting']:8.0e}  {e['time_s'] * 1e3:7.3f} ms  {e['err_m']:10.4f} m")
     print("equal accuracy (fastest engine configuration with error <= heyoka's, floor "
-          f"{ERROR_FLOOR_M * 1e3:g} mm):")
+          f"{floor * 1e3:.2f} mm):")
     for q in ratios:
         if q["engine"] is None:
             print(f"  heyoka tol {q['heyoka_tol']:g} ({q['heyoka_err_m']:.4f} m, {q['heyoka_s'] * 1e3:.3f} ms): no engine "
@@ -213,7 +226,7 @@ def main() -> None:
     results = {}
     prop = engine(args.integrator, args.accuracy, error_control=args.error_control)
     for thrust in (False, True):
-        ref = scipy_run(thrust, 1e-13)
+        ref = scipy_run(thrust, REF_RTOL)
         t_eng, r_eng = timed(lambda: engine_run(prop, thrust), args.repeat)
         t_sp, r_sp = timed(lambda: scipy_run(thrust, 1e-12), max(1, args.repeat // 10))
         try:
@@ -239,7 +252,7 @@ def main() -> None:
         return
     print(f"engine: {args.integrator} ErrorControl {args.error_control} Accuracy {args.accuracy:g} MaxStep 1e6 s; "
           "scipy DOP853 rtol 1e-12; "
-          f"heyoka tol {args.heyoka_tol:g}; reference scipy DOP853 rtol 1e-13 + jplephem; medians, "
+          f"heyoka tol {args.heyoka_tol:g}; reference scipy DOP853 rtol {REF_RTOL:g} + jplephem; medians, "
           "compilation excluded")
     for case in ("ballistic", "thrust"):
         r = results[case]
