@@ -39,7 +39,8 @@ class SRPSpec:
     au_km : float
         Distance of that flux (GMAT ``Nominal_Sun``).
     shadow_bodies : tuple of str or None
-        Occulting bodies of the conical shadow model; None: the central body, plus Luna when it
+        Occulting bodies of the conical shadow model; None: the central body (for a Sun-centred
+        model: the point-mass bodies), plus Luna when it
         is a point mass of an Earth-centred model (the visible fraction is the minimum over them).
     """
 
@@ -102,6 +103,8 @@ class ForceModelSpec:
             return ()
         if self.srp.shadow_bodies is not None:
             return tuple(self.srp.shadow_bodies)
+        if self.central_body == "Sun":  # heliocentric: the point-mass bodies can occult the Sun
+            return tuple(b for b in self.point_masses if b != "Sun")
         extra = ("Luna",) if self.central_body == "Earth" and "Luna" in self.point_masses else ()
         return (self.central_body, *extra)
 
@@ -188,13 +191,11 @@ def build_ext(spec: ForceModelSpec, tab_bodies: Sequence[str], orientation, sc_s
         ext[_rhs.X_LEAP] = np.ascontiguousarray(ext[_rhs.X_LEAP], dtype=np.float64)
         ext[_rhs.X_TTMU] = np.ascontiguousarray(ext[_rhs.X_TTMU], dtype=np.float64)
     if spec.srp is not None:
-        if spec.central_body == "Sun":
-            raise ValueError("SRP with the Sun as central body is not supported")
         tb = list(tab_bodies)
         ext[_rhs.X_SRP] = 1
         ext[_rhs.X_FLUX] = float(spec.srp.flux_w_m2)
         ext[_rhs.X_AU] = float(spec.srp.au_km)
-        ext[_rhs.X_SUN] = tb.index("Sun")
+        ext[_rhs.X_SUN] = -1 if spec.central_body == "Sun" else tb.index("Sun")  # -1: the origin
         sh = spec.shadow_bodies()
         ext[_rhs.X_SHTAB] = np.array([-1 if b == spec.central_body else tb.index(b) for b in sh], dtype=np.int64)
         ext[_rhs.X_SHRAD] = np.array([spec.radius(b) for b in sh], dtype=np.float64)

@@ -595,6 +595,52 @@ def _p_rla(s, mu, *_):
     return np.arctan2(a[:, 1], a[:, 0]) / DEG
 
 
+def _bplane(s, mu):
+    """B·T and B·R (k,) of the hyperbola, GMAT's ``GmatCalcUtil::CalculateBPlaneData``: S the
+    incoming asymptote, T = S x Z / |S x Z| (Z the frame's third axis), R = S x T,
+    B = b (sqrt(1 - 1/e^2) e_hat - (1/e) h_hat x e_hat), b = h^2 / (mu sqrt(e^2 - 1));
+    NaN unless hyperbolic."""
+    r, v = s[:, :3], s[:, 3:]
+    rmag = np.linalg.norm(r, axis=1)
+    vmag = np.linalg.norm(v, axis=1)
+    evec = ((vmag**2 - mu / rmag)[:, None] * r - _dot(r, v)[:, None] * v) / mu
+    e = np.linalg.norm(evec, axis=1)
+    h = np.cross(r, v)
+    hmag = np.linalg.norm(h, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ehat = evec / e[:, None]
+        n = np.cross(h / hmag[:, None], ehat)
+        b = hmag**2 / (mu * np.sqrt(e**2 - 1.0))
+        root = np.sqrt(1.0 - 1.0 / e**2)
+        svec = ehat / e[:, None] + root[:, None] * n
+        bvec = b[:, None] * (root[:, None] * ehat - (1.0 / e)[:, None] * n)
+        tvec = np.stack([svec[:, 1], -svec[:, 0], np.zeros_like(e)], axis=1)
+        tvec = tvec / np.hypot(svec[:, 0], svec[:, 1])[:, None]
+        rvec = np.cross(svec, tvec)
+        bt, br = _dot(bvec, tvec), _dot(bvec, rvec)
+    bad = ~(e > 1.0)
+    bt[bad] = np.nan
+    br[bad] = np.nan
+    return bt, br
+
+
+def _p_bdott(s, mu, *_):
+    return _bplane(s, mu)[0]
+
+
+def _p_bdotr(s, mu, *_):
+    return _bplane(s, mu)[1]
+
+
+def _p_bmag(s, mu, *_):
+    return np.hypot(*_bplane(s, mu))
+
+
+def _p_bangle(s, mu, *_):
+    bt, br = _bplane(s, mu)
+    return np.arctan2(br, bt) / DEG
+
+
 def _p_beta(s, mu, radius, flattening, sun_unit):
     h = np.cross(s[:, :3], s[:, 3:])
     hhat = h / np.linalg.norm(h, axis=1)[:, None]
@@ -652,6 +698,10 @@ def _registry() -> dict[str, ParameterInfo]:
         P("HZ", "km^2/s", CS, False, _h_component(2), "Z component of r x v"),
         P("DLA", "deg", CS, True, _p_dla, "declination of the outgoing asymptote (NaN unless hyperbolic)"),
         P("RLA", "deg", CS, True, _p_rla, "right ascension of the outgoing asymptote (NaN unless hyperbolic)"),
+        P("BdotT", "km", CS, True, _p_bdott, "B-plane B·T: T = S x Z of the frame, S the incoming asymptote (NaN unless hyperbolic)"),
+        P("BdotR", "km", CS, True, _p_bdotr, "B-plane B·R, R = S x T (NaN unless hyperbolic)"),
+        P("BVectorMag", "km", CS, True, _p_bmag, "magnitude of the B vector (NaN unless hyperbolic)"),
+        P("BVectorAngle", "deg", CS, True, _p_bangle, "angle of B from T towards R, atan2(B·R, B·T) (NaN unless hyperbolic)"),
         P("BetaAngle", "deg", CB, False, _p_beta, "angle between the orbit plane and the body-Sun direction",
           needs_sun=True),
         P("Altitude", "km", CB, False, _p_altitude, "height above the body's ellipsoid (planetodetic)",

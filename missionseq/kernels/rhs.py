@@ -245,7 +245,7 @@ def _ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
         d = ext[X_T1]
         for i in range(3):
             rsc[i] = y[o + i]
-            rsun[i] = wr[b, i]
+            rsun[i] = 0.0 if b < 0 else wr[b, i]  # b < 0: the Sun is the central body
             d[i] = rsc[i] - rsun[i]
         nu = 1.0
         shtab = ext[X_SHTAB]

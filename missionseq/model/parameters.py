@@ -35,6 +35,9 @@ SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
     **_p("SMA", "body", "km", settable=True),
     **_p("RadPer RadApo RMAG Altitude", "body", "km"),
     **_p("VMAG", "frame", "km/s"),
+    # B-plane of a hyperbolic approach about the frame's origin (T = S x Z of the frame's axes)
+    **_p("BdotT BdotR BVectorMag", "frame", "km"),
+    **_p("BVectorAngle", "frame", "deg"),
     **_p("ECC", "body", "", settable=True),
     **_p("TA", "body", "deg", settable=True),
     **_p("MA EA HA", "body", "deg"),
@@ -55,7 +58,8 @@ SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
 }
 
 #: Frame-dependent parameters that also accept a body (``Sat.Luna.INC``: the body's MJ2000Eq axes).
-BODY_OR_FRAME = ("INC", "RAAN", "AOP", "HX", "HY", "HZ", "VMAG", "X", "Y", "Z", "VX", "VY", "VZ")
+BODY_OR_FRAME = ("INC", "RAAN", "AOP", "HX", "HY", "HZ", "VMAG", "X", "Y", "Z", "VX", "VY", "VZ",
+                 "BdotT", "BdotR", "BVectorMag", "BVectorAngle")
 
 #: Parameters that may stand in a stopping condition without a value.
 APSIS_PARAMETERS = ("Periapsis", "Apoapsis")

@@ -21,6 +21,8 @@ class IntegratorSpec:
 
     ``min_step == max_step`` gives a fixed step of that size (accuracy still checked, as GMAT
     does; set the force model's ``error_control='None'`` to switch the check off).
+    ``min_step = 0`` (allowed by GMAT, used by its samples) sets no lower bound: a step that keeps
+    failing ends after ``max_step_attempts`` tries.
     """
 
     type: str = "RungeKutta89"
@@ -36,8 +38,8 @@ class IntegratorSpec:
             raise ValueError(f"unknown integrator {self.type!r}; known: {sorted(TABLEAUS)}")
         if not 0.0 < self.accuracy < 1.0:
             raise ValueError("Accuracy must be in (0, 1)")
-        if not 0.0 < self.min_step <= self.max_step:
-            raise ValueError("need 0 < MinStep <= MaxStep")
+        if not (0.0 <= self.min_step <= self.max_step and self.max_step > 0.0):
+            raise ValueError("need 0 <= MinStep <= MaxStep and MaxStep > 0")
         if self.max_step_attempts < 1:
             raise ValueError("MaxStepAttempts must be >= 1")
 

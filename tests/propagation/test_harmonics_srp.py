@@ -75,6 +75,29 @@ def test_srp_cannonball_against_scipy():
     assert np.linalg.norm(nosrp.states[0, :3] - ref[:3]) > 0.1
 
 
+def test_heliocentric_srp_is_a_reduced_solar_mu():
+    # Sun-centred, no other bodies (no occulter): cannonball SRP is radial, k / r^2 with
+    # k = Cr (flux/c) (A/m) AU^2, so a circular orbit of speed sqrt((mu - k)/r) stays circular and
+    # returns after the period 2 pi sqrt(r^3 / (mu - k))
+    fm = ForceModelSpec("Sun", (), srp=SRPSpec())
+    mu_s = 132712440017.99
+    cr, area, mass = 1.8, 40.0, 14.0
+    au = 149597870.691
+    k = cr * (1367.0 / 299792458.0) * (area / mass) * 1e-3 * au**2
+    r0 = 1.2 * au
+    period = 2 * np.pi * np.sqrt(r0**3 / (mu_s - k))
+    y0 = np.array([r0, 0.0, 0.0, 0.0, np.sqrt((mu_s - k) / r0), 0.0])
+    prop = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-12, max_step=86400.0 * 5), fm), DE421Ephemeris(),
+                      (T0, T0 + period))
+    res = prop.start(T0, y0, [mass], srp=[[cr, area]]).advance(T0 + period)
+    assert np.linalg.norm(res.states[0, :3] - y0[:3]) < 1e-6 * r0
+    assert abs(np.linalg.norm(res.states[0, :3]) - r0) < 1e-8 * r0
+    # without SRP the same start is off the circle: the SRP term is really there
+    plain = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-12, max_step=86400.0 * 5), ForceModelSpec("Sun", ())),
+                       DE421Ephemeris(), (T0, T0 + period)).start(T0, y0).advance(T0 + period)
+    assert np.linalg.norm(plain.states[0, :3] - y0[:3]) > 1e-4 * r0
+
+
 def test_srp_needs_spacecraft_parameters():
     fm = ForceModelSpec("Earth", ("Sun",), srp=SRPSpec())
     prop = Propagator(PropagatorSpec(IntegratorSpec(), fm), DE421Ephemeris(), (T0, T0 + 100.0))
