@@ -116,20 +116,29 @@ class ForceModelSpec:
 
 
 def thrust_table(thrust: Sequence[Sequence[ThrustSpec] | None] | None, nsc: int,
-                 table_bodies: Sequence[str], central: str) -> np.ndarray:
-    """Kernel thruster table (nthr, NTHR) for the active thrusters of ``nsc`` spacecraft."""
+                 table_bodies: Sequence[str], central: str,
+                 sens_cols: Sequence[dict[str, int]] | None = None) -> np.ndarray:
+    """Kernel thruster table (nthr, NTHR) for the active thrusters of ``nsc`` spacecraft.
+
+    ``sens_cols[sc]`` maps a :attr:`ThrustSpec.key` to the sensitivity column of that thruster's
+    ThrustScaleFactor (its ThrustDirection1..3 follow); other thrusters are not tracked.
+    """
     rows = []
     if thrust is not None:
         if len(thrust) != nsc:
             raise ValueError(f"thrust must list {nsc} entries (one per spacecraft), got {len(thrust)}")
         for sc, lst in enumerate(thrust):
+            cols = sens_cols[sc] if sens_cols is not None else {}
             for th in lst or ():
                 row = np.zeros(_rhs.NTHR)
                 row[_rhs.T_SC] = sc
                 row[_rhs.T_AXES] = th.axes_code
                 row[_rhs.T_DIR:_rhs.T_DIR + 3] = th.unit_direction()
+                row[_rhs.T_DNORM] = float(np.linalg.norm(np.asarray(th.direction, dtype=float)))
                 row[_rhs.T_F] = th.applied_thrust_n
+                row[_rhs.T_FS] = th.duty_cycle * th.thrust_n
                 row[_rhs.T_MDOT] = th.mass_flow
+                row[_rhs.T_PCOL] = cols.get(th.key, -1) if th.key is not None else -1
                 if th.origin is None or th.origin == central:
                     row[_rhs.T_ORIGIN] = -1
                 else:

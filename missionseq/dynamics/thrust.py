@@ -99,6 +99,9 @@ class ThrustSpec:
         GMAT DecrementMass.
     g : float
         GravitationalAccel, m/s^2 (GMAT default 9.81).
+    key : str | None
+        Name that identifies the thruster across runs and burn switches (the interpreter uses
+        ``Sat.Thruster``); ``Propagator.start(..., sensitivities=...)`` tracks thrusters by it.
     """
 
     direction: tuple[float, float, float]
@@ -110,6 +113,7 @@ class ThrustSpec:
     scale_factor: float = 1.0
     decrement_mass: bool = False
     g: float = GMAT_THRUSTER_G
+    key: str | None = None
 
     @property
     def axes_code(self) -> int:

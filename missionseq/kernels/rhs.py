@@ -21,13 +21,27 @@ ext          tuple or None               central-body harmonics and SRP (``X_*``
 ===========  ==========================  ====================================================
 
 State layout: for ``nsc`` spacecraft the flat state holds ``nd`` numbers per spacecraft,
-``[x y z vx vy vz m]`` (km, km/s, kg) and, when ``nd == 43``, the 6x6 state transition matrix
-row-major after them. Units: km, s, kg; thrust in N is converted with the factor 1e-3.
+``[x y z vx vy vz m]`` (km, km/s, kg) and, when ``nd >= 43``, the 6x6 state transition matrix
+row-major after them; ``nd = 43 + 7 p`` adds ``p`` sensitivity columns ``d[r v m]/d p_j`` of 7
+numbers each (column ``j`` at ``43 + 7 j``): the initial mass (``j = 0``) and, per tracked
+thruster, its ThrustScaleFactor and raw ThrustDirection1..3 (thruster column ``T_PCOL``).
+Units: km, s, kg; thrust in N is converted with the factor 1e-3.
 
 Equations (central-body-centred, with the indirect terms of the point masses):
 
     a = -mu_c r/|r|^3 + sum_k mu_k [ (r_k - r)/|r_k - r|^3 - r_k/|r_k|^3 ] + a_thrust
     dm/dt = sum of the thrusters' mass flow (<= 0; the same in backward propagation)
+
+Variational equations (``A = [[0, I], [G + Tr, Tv]]``): ``Phi' = A Phi``, ``Phi(t0) = I``, and for
+each sensitivity column ``s = d[r v m]/dp``::
+
+    s_r' = s_v,   s_v' = (G + Tr) s_r + Tv s_v + (da/dm) s_m + da/dp,   s_m' = d(dm/dt)/dp = 0
+
+with ``da/dm = -(a_thrust + a_srp)/m``, ``s(t0) = e_m`` for the initial mass and 0 for the thrust
+parameters. For thruster k (applied thrust ``F_k``, ``F_k = sf * Fs_k``, unit direction
+``u = d/|d|`` of the raw components ``d`` in its axes ``R(r, v)``): ``da/dsf = Fs_k R u / m`` and
+``da/dd_q = F_k R (e_q - u u_q) / (m |d|)``. The mass flow depends on neither (GMAT's
+``ThrustScaleFactor`` does not change the mass flow).
 """
 from __future__ import annotations
 
@@ -49,17 +63,26 @@ T_DIR = 2  #: 2..4: unit thrust direction in those axes
 T_F = 5  #: applied thrust magnitude, N (scale factor and duty cycle included)
 T_MDOT = 6  #: mass flow dm/dt, kg/s (<= 0)
 T_ORIGIN = 7  #: Chebyshev-table row of the VNB/LVLH origin body; -1 = central body
-NTHR = 8
+T_FS = 8  #: d T_F / d ThrustScaleFactor, N (DutyCycle * F)
+T_DNORM = 9  #: norm of the raw (scripted) direction the unit direction T_DIR was made from
+T_PCOL = 10  #: sensitivity column of this thruster's ThrustScaleFactor (directions follow); -1 none
+NTHR = 11
 
 AXES_INERTIAL = 0
 AXES_VNB = 1
 AXES_LVLH = 2
 
-NWORK = 48
+NWORK = 60
 G0 = 15  #: wk offset of d a / d r (3x3 row-major)
 TR0 = 24  #: wk offset of the thrust partials d a_T / d r then d a_T / d v
+AM0 = 42  #: wk offset of d a / d m (3)
+RC0 = 45  #: wk offset of the thrust axes' columns R e_0, R e_1, R e_2 (3 x 3)
 ND_PLAIN = 7
 ND_STM = 43
+#: numbers per sensitivity column: d [r v m] / d p
+NS_COL = 7
+#: sensitivity parameters per tracked thruster: ThrustScaleFactor, ThrustDirection1..3
+NPAR_THRUSTER = 4
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
@@ -139,6 +162,15 @@ def _frame_dir(axes, d0, d1, d2, rx, ry, rz, vx, vy, vz, out):
     out[2] = d0 * ez + cn * nz + cw * wz
 
 
+@njit(cache=True, inline="always")
+def _origin_relative(x, o, wr, wv):
+    """State ``x`` (6,) relative to table body ``o`` (the thrust axes' origin; -1: central body)."""
+    if o < 0:
+        return x[0], x[1], x[2], x[3], x[4], x[5]
+    return (x[0] - wr[o, 0], x[1] - wr[o, 1], x[2] - wr[o, 2], x[3] - wv[o, 0], x[4] - wv[o, 1],
+            x[5] - wv[o, 2])
+
+
 @njit(cache=True)
 def _thrust_accel(sc, x, m, thr, wr, wv, out, tmp):
     """Sum of the thrust accelerations (km/s^2) on spacecraft ``sc`` at state ``x`` (6,), mass m."""
@@ -149,20 +181,7 @@ def _thrust_accel(sc, x, m, thr, wr, wv, out, tmp):
     for k in range(thr.shape[0]):
         if int(thr[k, T_SC]) != sc:
             continue
-        o = int(thr[k, T_ORIGIN])
-        rx = x[0]
-        ry = x[1]
-        rz = x[2]
-        vx = x[3]
-        vy = x[4]
-        vz = x[5]
-        if o >= 0:
-            rx -= wr[o, 0]
-            ry -= wr[o, 1]
-            rz -= wr[o, 2]
-            vx -= wv[o, 0]
-            vy -= wv[o, 1]
-            vz -= wv[o, 2]
+        rx, ry, rz, vx, vy, vz = _origin_relative(x, int(thr[k, T_ORIGIN]), wr, wv)
         _frame_dir(int(thr[k, T_AXES]), thr[k, T_DIR], thr[k, T_DIR + 1], thr[k, T_DIR + 2],
                    rx, ry, rz, vx, vy, vz, tmp)
         f = thr[k, T_F] * 1e-3 / m
@@ -171,6 +190,32 @@ def _thrust_accel(sc, x, m, thr, wr, wv, out, tmp):
         out[2] += f * tmp[2]
         mdot += thr[k, T_MDOT]
     return mdot
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def _thrust_sens(sc, x, m, thr, wr, wv, dy, o, wk):
+    """Add the forcing ``d a / d p`` of spacecraft ``sc``'s tracked thrusters (``T_PCOL >= 0``) to
+    the velocity rows of its sensitivity columns in ``dy`` (state ``x`` (6,), mass ``m``)."""
+    for k in range(thr.shape[0]):
+        if int(thr[k, T_SC]) != sc or thr[k, T_PCOL] < 0.0:
+            continue
+        rx, ry, rz, vx, vy, vz = _origin_relative(x, int(thr[k, T_ORIGIN]), wr, wv)
+        axes = int(thr[k, T_AXES])
+        # the columns R e_q of the thrust axes (the direction map is linear in the components)
+        _frame_dir(axes, 1.0, 0.0, 0.0, rx, ry, rz, vx, vy, vz, wk[RC0:RC0 + 3])
+        _frame_dir(axes, 0.0, 1.0, 0.0, rx, ry, rz, vx, vy, vz, wk[RC0 + 3:RC0 + 6])
+        _frame_dir(axes, 0.0, 0.0, 1.0, rx, ry, rz, vx, vy, vz, wk[RC0 + 6:RC0 + 9])
+        u0 = thr[k, T_DIR]
+        u1 = thr[k, T_DIR + 1]
+        u2 = thr[k, T_DIR + 2]
+        c = o + ND_STM + NS_COL * int(thr[k, T_PCOL])
+        fs = thr[k, T_FS] * 1e-3 / m
+        fd = thr[k, T_F] * 1e-3 / (m * thr[k, T_DNORM])
+        for i in range(3):
+            ru = u0 * wk[RC0 + i] + u1 * wk[RC0 + 3 + i] + u2 * wk[RC0 + 6 + i]  # R u
+            dy[c + 3 + i] += fs * ru
+            for q in range(3):
+                dy[c + NS_COL * (q + 1) + 3 + i] += fd * (wk[RC0 + 3 * q + i] - thr[k, T_DIR + q] * ru)
 
 
 # ``ext`` = model[12]: harmonic gravity of the central body and spherical SRP (see
@@ -325,7 +370,8 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
             if thr[k, T_ORIGIN] >= 0.0:
                 want_vel = True
         _bodies_eval(t, cheb, cheb_t0, cheb_seg, wr, wv, want_vel)
-    want_stm = nd == ND_STM
+    want_stm = nd >= ND_STM
+    npar = (nd - ND_STM) // NS_COL if want_stm else 0
     grav_on, srp_on = ext_prepare(t, ext)
     for s in range(nsc):
         o = s * nd
@@ -383,6 +429,16 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
             ax += ex
             ay += ey
             az += ez
+        if npar > 0:
+            # d a / d m = -(a_thrust + a_srp) / m (the thrust part is added below)
+            wk[AM0] = 0.0
+            wk[AM0 + 1] = 0.0
+            wk[AM0 + 2] = 0.0
+            if srp_on:
+                ex, ey, ez = ext_accel(s, y, o, wr, ext, False, srp_on, False, wk)
+                wk[AM0] = -ex / y[o + 6]
+                wk[AM0 + 1] = -ey / y[o + 6]
+                wk[AM0 + 2] = -ez / y[o + 6]
         mdot = 0.0
         has_thrust = False
         for k in range(nthr):
@@ -400,6 +456,10 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
             ax += tmp[0]
             ay += tmp[1]
             az += tmp[2]
+            if npar > 0:
+                wk[AM0] -= tmp[0] / m
+                wk[AM0 + 1] -= tmp[1] / m
+                wk[AM0 + 2] -= tmp[2] / m
             if want_stm:
                 # partials of the thrust acceleration by central differences (zero for inertial
                 # directions; VNB/LVLH depend on r and v)
@@ -438,6 +498,21 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
                         acc += (wk[G0 + 3 * i + k] + wk[TR0 + 3 * i + k]) * y[p0 + k * 6 + j]
                         acc += wk[TR0 + 9 + 3 * i + k] * y[p0 + (k + 3) * 6 + j]
                     dy[p0 + (i + 3) * 6 + j] = acc
+        if npar > 0:
+            # sensitivity columns s = d[r v m]/dp: s' = [s_v; (G + Tr) s_r + Tv s_v + da/dm s_m; 0]
+            for j in range(npar):
+                c = o + ND_STM + NS_COL * j
+                for i in range(3):
+                    dy[c + i] = y[c + 3 + i]
+                for i in range(3):
+                    acc = wk[AM0 + i] * y[c + 6]
+                    for k in range(3):
+                        acc += (wk[G0 + 3 * i + k] + wk[TR0 + 3 * i + k]) * y[c + k]
+                        acc += wk[TR0 + 9 + 3 * i + k] * y[c + 3 + k]
+                    dy[c + 3 + i] = acc
+                dy[c + 6] = 0.0
+            if has_thrust:
+                _thrust_sens(s, wk[9:15], y[o + 6], thr, wr, wv, dy, o, wk)
 
 
 @njit(cache=True, inline="always")

@@ -17,7 +17,8 @@ from scipy.optimize import brentq
 from missionseq.dynamics.forces import ChebTableLike, build_model, table_bodies, thrust_table
 from missionseq.dynamics.thrust import ThrustSpec
 from missionseq.kernels import integrators as _k
-from missionseq.kernels.rhs import ND_PLAIN, ND_STM, body_distance, body_states, pass_through_scan, rhs
+from missionseq.kernels.rhs import (ND_PLAIN, ND_STM, NPAR_THRUSTER, NS_COL, body_distance, body_states,
+                                    pass_through_scan, rhs)
 from missionseq.kernels.tableaus import tableau
 from missionseq.propagation.dense import hermite_states
 from missionseq.propagation.errors import (AccuracyError, ImpactError, MassDepletedError,
@@ -25,13 +26,17 @@ from missionseq.propagation.errors import (AccuracyError, ImpactError, MassDeple
 from missionseq.propagation.events import Event, first_crossing
 from missionseq.propagation.spec import ERROR_CONTROL, PropagatorSpec
 
-__all__ = ["Propagator", "Run", "AdvanceResult", "EphemerisProvider"]
+__all__ = ["Propagator", "Run", "AdvanceResult", "EphemerisProvider", "SENS_INITIAL_MASS", "SENS_THRUSTER_PARAMS"]
 
 #: events are located to this many seconds
 EVENT_TIME_TOL = 1e-8
 _CHUNK = 256
 #: a zero this close (s) to the start of an advance is the one the run stopped on
 START_ZERO_TOL = 1e-6
+#: parameter name of sensitivity column 0 (the mass at the run's STM epoch)
+SENS_INITIAL_MASS = "InitialMass"
+#: parameters of each tracked thruster, in column order
+SENS_THRUSTER_PARAMS = ("ThrustScaleFactor", "ThrustDirection1", "ThrustDirection2", "ThrustDirection3")
 
 
 class EphemerisProvider(Protocol):
@@ -62,6 +67,9 @@ class AdvanceResult:
     samples_masses : ndarray (K, n)
     nsteps : int
         Accepted integration steps.
+    sens : ndarray (n, 7, p) or None
+        Sensitivities ``d [r v m] / d p`` of the final state to the run's parameters (see
+        :meth:`Propagator.start`, ``sensitivities=``; labels in :attr:`Run.sens_labels`).
     """
 
     t: float
@@ -73,6 +81,7 @@ class AdvanceResult:
     samples_states: np.ndarray
     samples_masses: np.ndarray
     nsteps: int = 0
+    sens: np.ndarray | None = None
 
 
 class Propagator:
@@ -120,11 +129,12 @@ class Propagator:
 
     # ----------------------------------------------------------------------------------------
     def model(self, thrust: Sequence[Sequence[ThrustSpec] | None] | None, nsc: int,
-              srp: np.ndarray | None = None) -> tuple:
+              srp: np.ndarray | None = None, sens_cols: Sequence[dict[str, int]] | None = None) -> tuple:
         """Kernel model tuple for ``nsc`` spacecraft with the thrusters ``thrust`` (one list per
-        spacecraft) and SRP parameters ``srp`` (nsc, 2): Cr and area (m^2)."""
+        spacecraft) and SRP parameters ``srp`` (nsc, 2): Cr and area (m^2); ``sens_cols`` maps
+        thruster keys to sensitivity columns (see :func:`missionseq.dynamics.forces.thrust_table`)."""
         fm = self.spec.force_model
-        thr = thrust_table(thrust, nsc, self._table_bodies, fm.central_body)
+        thr = thrust_table(thrust, nsc, self._table_bodies, fm.central_body, sens_cols)
         if fm.srp is not None and srp is None:
             raise ValueError("the force model has SRP: give each spacecraft's (Cr, area_m2) as srp=")
         return build_model(fm, self.table, thr, self.orientation, srp, nsc)
@@ -145,7 +155,8 @@ class Propagator:
 
     def start(self, t0: float, states: np.ndarray, masses: np.ndarray | None = None,
               thrust: Sequence[Sequence[ThrustSpec] | None] | None = None, stm: bool = False,
-              mass_limits: np.ndarray | None = None, srp: np.ndarray | None = None) -> "Run":
+              mass_limits: np.ndarray | None = None, srp: np.ndarray | None = None,
+              sensitivities: Sequence[Sequence[str]] | None = None) -> "Run":
         """Start a run of ``n`` spacecraft at ``t0`` (TDB s).
 
         Parameters
@@ -164,20 +175,37 @@ class Propagator:
             stay positive (``-inf`` disables the check).
         srp : (n, 2), optional
             Cr and SRP area (m^2) of each spacecraft (needed when the force model has SRP).
+        sensitivities : list (per spacecraft) of lists of thruster keys, optional
+            Also propagate ``d [r v m] / d p`` (implies ``stm``) for the parameters ``p``: the
+            mass at ``t0`` (column 0, :data:`SENS_INITIAL_MASS`) and, per listed key, the
+            :data:`SENS_THRUSTER_PARAMS` of the thrusters with that :attr:`ThrustSpec.key`
+            (columns ``1 + 4 i ...``): ThrustScaleFactor and the raw (not normalised)
+            ThrustDirection1..3 of :attr:`ThrustSpec.direction`. A thruster that is not active
+            has no forcing; its columns still carry earlier effects (:attr:`Run.sens`).
         """
         states = np.atleast_2d(np.asarray(states, dtype=float))
         n = states.shape[0]
         if states.shape[1] != 6:
             raise ValueError("states must have shape (n, 6)")
         masses = np.ones(n) if masses is None else np.asarray(masses, dtype=float).reshape(n)
-        nd = ND_STM if stm else ND_PLAIN
+        keys = None
+        if sensitivities is not None:
+            keys = [[str(k) for k in (ks or ())] for ks in sensitivities]
+            if len(keys) != n:
+                raise ValueError(f"sensitivities must list {n} entries (one per spacecraft), got {len(keys)}")
+            for ks in keys:
+                if len(set(ks)) != len(ks):
+                    raise ValueError(f"sensitivities list a thruster key twice: {ks}")
+            stm = True
+        npar = 1 + NPAR_THRUSTER * max(len(ks) for ks in keys) if keys is not None else 0
+        nd = ND_STM + NS_COL * npar if stm else ND_PLAIN
         y = np.zeros((n, nd))
         y[:, :6] = states
         y[:, 6] = masses
-        if stm:
-            y[:, 7:] = np.eye(6).reshape(36)
         lim = np.zeros(n) if mass_limits is None else np.asarray(mass_limits, float).reshape(n)
-        return Run(self, float(t0), y.reshape(-1), n, nd, thrust, lim, srp)
+        run = Run(self, float(t0), y.reshape(-1), n, nd, thrust, lim, srp, keys)
+        run.reset_stm()
+        return run
 
     def propagate_many(self, t0: float, states: np.ndarray, t1: float, masses: np.ndarray | None = None,
                        thrust: Sequence[ThrustSpec] | None = None, stm: bool = False,
@@ -217,7 +245,7 @@ class Run:
 
     def __init__(self, prop: Propagator, t: float, y: np.ndarray, n: int, nd: int,
                  thrust: Sequence[Sequence[ThrustSpec] | None] | None, mass_limits: np.ndarray,
-                 srp: np.ndarray | None = None) -> None:
+                 srp: np.ndarray | None = None, sens_keys: Sequence[Sequence[str]] | None = None) -> None:
         self.prop = prop
         self.t = t
         self.y = y
@@ -226,6 +254,10 @@ class Run:
         self.h = prop.spec.integrator.initial_step
         self.mass_limits = mass_limits
         self.srp = None if srp is None else np.asarray(srp, float).reshape(n, 2)
+        self.npar = (nd - ND_STM) // NS_COL if nd > ND_STM else 0
+        self.sens_keys = [list(k) for k in sens_keys] if sens_keys is not None else None
+        self._sens_cols = ([{k: 1 + NPAR_THRUSTER * i for i, k in enumerate(ks)} for ks in self.sens_keys]
+                           if self.sens_keys is not None else None)
         self.set_thrust(thrust)
 
     # -- state access -------------------------------------------------------------------------
@@ -242,14 +274,36 @@ class Run:
     @property
     def stm(self) -> np.ndarray | None:
         """Current STM (n, 6, 6) or None."""
-        if self.nd != ND_STM:
+        if self.nd < ND_STM:
             return None
-        return self.y.reshape(self.n, self.nd)[:, 7:].reshape(self.n, 6, 6).copy()
+        return self.y.reshape(self.n, self.nd)[:, 7:ND_STM].reshape(self.n, 6, 6).copy()
+
+    @property
+    def sens(self) -> np.ndarray | None:
+        """Current sensitivities ``d [r v m] / d p`` (n, 7, p) or None (no ``sensitivities=``)."""
+        if self.npar == 0:
+            return None
+        S = self.y.reshape(self.n, self.nd)[:, ND_STM:].reshape(self.n, self.npar, NS_COL)
+        return np.transpose(S, (0, 2, 1)).copy()
+
+    @property
+    def sens_labels(self) -> list[list[tuple[str | None, str]]] | None:
+        """Per spacecraft, ``(thruster key or None, parameter)`` of each column of :attr:`sens`:
+        ``(None, "InitialMass")`` then ``(key, "ThrustScaleFactor")``, ``(key, "ThrustDirection1")``...
+        (columns of a spacecraft with fewer keys than another are zero and labelled ``(None, "")``)."""
+        if self.sens_keys is None:
+            return None
+        out = []
+        for ks in self.sens_keys:
+            lab: list[tuple[str | None, str]] = [(None, SENS_INITIAL_MASS)]
+            lab += [(k, p) for k in ks for p in SENS_THRUSTER_PARAMS]
+            out.append(lab + [(None, "")] * (self.npar - len(lab)))
+        return out
 
     def set_thrust(self, thrust: Sequence[Sequence[ThrustSpec] | None] | None) -> None:
         """Switch the active thrusters (BeginFiniteBurn / EndFiniteBurn between advances)."""
         self.thrust = thrust
-        self.model = self.prop.model(thrust, self.n, self.srp)
+        self.model = self.prop.model(thrust, self.n, self.srp, self._sens_cols)
 
     def set_states(self, states: np.ndarray | None = None, masses: np.ndarray | None = None) -> None:
         """Overwrite states (n, 6) and/or masses (n,) (an impulsive burn, a solver variable)."""
@@ -260,9 +314,14 @@ class Run:
             Y[:, 6] = np.asarray(masses, float).reshape(self.n)
 
     def reset_stm(self) -> None:
-        """Restart the STM at identity from the current epoch."""
-        if self.nd == ND_STM:
-            self.y.reshape(self.n, self.nd)[:, 7:] = np.eye(6).reshape(36)
+        """Restart the STM at identity (and the sensitivities at ``e_m`` for the mass, 0 for the
+        thrust parameters) from the current epoch."""
+        if self.nd >= ND_STM:
+            Y = self.y.reshape(self.n, self.nd)
+            Y[:, 7:ND_STM] = np.eye(6).reshape(36)
+            if self.npar:
+                Y[:, ND_STM:] = 0.0
+                Y[:, ND_STM + 6] = 1.0
 
     # -- integration --------------------------------------------------------------------------
     def _kernel(self, t: float, y: np.ndarray, h: float, t_end: float, max_steps: int, record: bool,
@@ -384,7 +443,7 @@ class Run:
                 st = np.array([self.t])
                 sy = self.y.reshape(1, n, nd)
             return AdvanceResult(self.t, self.states, self.masses, self.stm, fired, st,
-                                 sy[:, :, :6].copy(), sy[:, :, 6].copy(), nsteps_total)
+                                 sy[:, :, :6].copy(), sy[:, :, 6].copy(), nsteps_total, self.sens)
 
         while True:
             t_start = self.t
