@@ -30,7 +30,10 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["ThrustSpec", "chemical_thrust_isp", "electric_thrust", "GMAT_THRUSTER_G"]
+__all__ = ["ThrustSpec", "chemical_thrust_isp", "electric_thrust", "GMAT_THRUSTER_G", "SENS_PARAMS"]
+
+#: thruster parameters whose sensitivities the propagator can carry (GMAT field names)
+SENS_PARAMS = ("ThrustScaleFactor", "ThrustDirection1", "ThrustDirection2", "ThrustDirection3")
 
 #: GMAT's default Thruster.GravitationalAccel, m/s^2 (``Thruster.cpp``: ``gravityAccel(9.81)``).
 GMAT_THRUSTER_G = 9.81

@@ -4,9 +4,11 @@ A solver body whose varied quantities reach its goals only through one spacecraf
 differentiated in ONE pass (forward-mode, "tangent" pass): every command carries the tangent
 ``d(quantity)/dx`` (``x`` the Vary values, user units) of what it changes:
 
-* the tracked spacecraft's internal (Earth-centred ICRF) state ``S = d rv / dx`` (6, n) and epoch
-  ``tau = d t / dx`` (n,) (non-zero after a propagation that stops on an event);
-* Variables and ImpulsiveBurn elements ``d value / dx`` (n,).
+* the tracked spacecraft's internal (Earth-centred ICRF) state ``S = d rv / dx`` (6, n), mass
+  ``mt = d m / dx`` (n,) and epoch ``tau = d t / dx`` (n,) (non-zero after a propagation that stops
+  on an event);
+* Variables, ImpulsiveBurn elements and the spacecraft's thruster parameters
+  (``Sat.Thruster.ThrustScaleFactor``, ``.ThrustDirection1..3``) ``d value / dx`` (n,).
 
 Rules per command (:class:`Tangent`):
 
@@ -16,11 +18,15 @@ Rules per command (:class:`Tangent`):
   of its inputs;
 * ``Maneuver``: ``S += [0; D_rv S + D_t tau + R C]``, with ``R`` the burn axes (columns: unit
   components mapped to ICRF), ``C`` the element tangents, and ``D_rv``/``D_t`` the dependence of
-  VNB/LVLH axes on the state and of a coordinate system's axes on the epoch;
-* ``Propagate`` of the spacecraft: the propagation's STM ``Phi`` (several segments chained) with
-  the start-time and stop-time partials: ``dy_f = Phi (dy_0 - f_0 tau_0) + f_f dt_f``, where
-  ``dt_f = tau_0`` for ``ElapsedSecs``/``ElapsedDays`` stops, ``0`` for epoch stops, and for an
-  event ``g(t, y) = 0``: ``dt_f = -g_y Phi (dy_0 - f_0 tau_0) / (g_y f_f + g_t)``;
+  VNB/LVLH axes on the state and of a coordinate system's axes on the epoch; with DecrementMass
+  ``m+ = m e^(-|E|/c)``: ``mt+ = e^(-|E|/c) mt - (m+/c) (E/|E|) C``;
+* ``Propagate`` of the spacecraft, on the 7-vector ``y = [r v m]``: the propagation's 7x7
+  transition ``Phi7 = [[Phi, s_m0], [0, 1]]`` (STM and initial-mass sensitivity, several segments
+  chained) and the sensitivities ``S_p`` to the parameters ``p`` of the thrusters that fire,
+  with the start-time and stop-time partials:
+  ``dy_f = Phi7 (dy_0 - f_0 tau_0) + S_p dp + f_f dt_f``, where ``dt_f = tau_0`` for
+  ``ElapsedSecs``/``ElapsedDays`` stops, ``0`` for epoch stops, and for an event ``g(t, y) = 0``:
+  ``dt_f = -g_y (Phi7 (dy_0 - f_0 tau_0) + S_p dp) / (g_y f_f + g_t)``;
 * ``Achieve``/``Minimize``/``NonlinearConstraint``: the gradient of the expressions at that moment
   times the tangents.
 
@@ -37,6 +43,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from missionseq.dynamics.thrust import SENS_PARAMS
+from missionseq.interp.build import hardware_key
 from missionseq.lang import ast as A
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS
 
@@ -91,6 +99,13 @@ def _is_burn_element(ex, ref) -> bool:
             and ex.res.type_of(ref.owner) == "ImpulsiveBurn")
 
 
+def _is_thrust_param(ex, ref) -> bool:
+    """``Sat.Thruster.ThrustScaleFactor`` / ``.ThrustDirection1..3``: a parameter of the spacecraft's
+    own copy of a thruster, which the propagation's sensitivities differentiate."""
+    return (ref.kind == "hardware" and ref.name in SENS_PARAMS
+            and ex.res.type_of(ref.sub) in ("ChemicalThruster", "ElectricThruster"))
+
+
 def recognise(ex, s: A.SolverBlock) -> Plan:
     """Check that the body of ``s`` can be differentiated by :class:`Tangent`.
 
@@ -118,9 +133,13 @@ def recognise(ex, s: A.SolverBlock) -> Plan:
                 sats.add(ref.owner)
             elif ref.kind == "variable":
                 changed_vars.add(ref.owner)
+            elif _is_thrust_param(ex, ref):
+                sats.add(ref.owner)
             elif not _is_burn_element(ex, ref):
                 raise NotDifferentiable(f"Vary {ref.label}: only Cartesian elements in EarthMJ2000Eq, "
-                                        "ImpulsiveBurn elements and Variables are differentiated")
+                                        "ImpulsiveBurn elements, Variables and a spacecraft's thruster "
+                                        "ThrustScaleFactor/ThrustDirection1..3 (Sat.Thruster.Field) are "
+                                        "differentiated")
         elif isinstance(c, A.Maneuver):
             sats.add(c.spacecraft.parts[0])
         elif isinstance(c, A.Assign):
@@ -129,6 +148,8 @@ def recognise(ex, s: A.SolverBlock) -> Plan:
             ref = ex.checked.refs[c.target]
             if ref.kind == "variable":
                 changed_vars.add(ref.owner)
+            elif _is_thrust_param(ex, ref):
+                sats.add(ref.owner)
             elif not _is_burn_element(ex, ref):
                 raise NotDifferentiable(f"the body assigns {ref.label}")
         elif isinstance(c, (A.Propagate, A.FiniteBurnToggle, A.Achieve, A.Minimize, A.NonlinearConstraint)
@@ -142,9 +163,6 @@ def recognise(ex, s: A.SolverBlock) -> Plan:
     sat = next(iter(sats), None)
     thrust = bool(sat and ex.world.spacecraft[sat].active_burns) or any(
         isinstance(c, A.FiniteBurnToggle) and c.begin and any(n.parts[0] == sat for n in c.spacecraft) for c in body)
-    decrement = any(isinstance(c, A.Maneuver) and ex.res.values[c.burn].get("DecrementMass") for c in body)
-    if thrust and decrement:
-        raise NotDifferentiable("a mass-decrementing Maneuver changes the mass a finite burn accelerates")
 
     def check_expr(e, what: str, constant: bool = False) -> None:
         for ref in _refs(ex, e):
@@ -192,9 +210,6 @@ def recognise(ex, s: A.SolverBlock) -> Plan:
                         raise NotDifferentiable(f"a Propagate stops on {ref.label}")
                     kinds.add("epoch")
                 else:
-                    if thrust:
-                        raise NotDifferentiable("an event stop with a finite burn (the mass would depend on "
-                                                "the stop time)")
                     kinds.add("event")
             if {"elapsed", "epoch"} <= kinds:
                 raise NotDifferentiable("a Propagate mixes elapsed-time and epoch stops")
@@ -216,17 +231,22 @@ class Tangent:
     n: int
     S: np.ndarray = None  # (6, n)
     tau: np.ndarray = None  # (n,)
+    mt: np.ndarray = None  # (n,) d mass / dx
     var_t: dict = field(default_factory=dict)
     field_t: dict = field(default_factory=dict)
     rows: dict = field(default_factory=dict)
     objective: np.ndarray | None = None
-    _phi: np.ndarray | None = None
+    _phi: np.ndarray | None = None  # (7, 7) [[Phi, s_m0], [0, 1]] of the current Propagate
+    _sp: np.ndarray | None = None  # (7, 4 k) sensitivities to the tracked thrusters' parameters
+    _keys: list = field(default_factory=list)  # their ThrustSpec keys (Sat.Thruster)
+    _thruster: dict = field(default_factory=dict)  # key -> thruster name
     _pending: object = None
     stm_propagations: int = 0
 
     def __post_init__(self) -> None:
         self.S = np.zeros((6, self.n))
         self.tau = np.zeros(self.n)
+        self.mt = np.zeros(self.n)
 
     # -- driving ------------------------------------------------------------------------------
     def run(self, body) -> None:
@@ -243,9 +263,27 @@ class Tangent:
             ctx.tangent = None
 
     def tracks(self, names: list[str]) -> bool:
-        """True when a Propagate of ``names`` needs the STM (the tracked spacecraft has a tangent)."""
+        """True when a Propagate of ``names`` needs the STM (the tracked spacecraft has a tangent:
+        state, epoch, mass or one of its thrusters' parameters)."""
         return (names == [self.plan.spacecraft]
-                and (bool(np.any(self.S)) or bool(np.any(self.tau))))
+                and (bool(np.any(self.S)) or bool(np.any(self.tau)) or bool(np.any(self.mt))
+                     or any(np.any(self.field_t[k]) for k in self.field_t if k[0] in self._thruster)))
+
+    def sensitivity_keys(self, specs) -> list[str] | None:
+        """Thruster keys whose parameter sensitivities the Propagate about to start must carry,
+        given the tracked spacecraft's active thrusters ``specs`` (ThrustSpec list or None).
+
+        ``[]`` asks for the initial-mass column alone (the mass matters to the thrust, or to SRP,
+        once it has a tangent); None: the STM suffices."""
+        keys = []
+        for th in specs or ():
+            k = th.key
+            if k in self._thruster and k not in keys and any(
+                    np.any(self.field_t.get((k, p), 0.0)) for p in SENS_PARAMS):
+                keys.append(k)
+        self._keys = keys
+        self._sp = np.zeros((7, len(SENS_PARAMS) * len(keys)))
+        return keys if (specs or np.any(self.mt)) else None
 
     # -- command rules ------------------------------------------------------------------------
     def _before(self, c):
@@ -264,7 +302,8 @@ class Tangent:
             if self.tracks(names):
                 sc = ex.world.spacecraft[self.plan.spacecraft]
                 self._pending = (c, float(sc.epoch))
-                self._phi = np.eye(6)
+                self._phi = np.eye(7)
+                self._keys, self._sp = [], np.zeros((7, 0))
             return None
         if isinstance(c, A.Achieve):
             return lambda: self.rows.__setitem__(c, self._row(c.goal) - self._row(c.value))
@@ -279,6 +318,10 @@ class Tangent:
             self.S[_CART[ref.name]] = row
         elif ref.kind == "variable":
             self.var_t[ref.owner] = np.array(row, dtype=float)
+        elif ref.kind == "hardware":
+            key = hardware_key(ref.owner, ref.sub)
+            self._thruster[key] = ref.sub
+            self.field_t[(key, ref.name)] = np.array(row, dtype=float)
         else:
             self.field_t[(ref.owner, ref.name)] = np.array(row, dtype=float)
 
@@ -298,6 +341,14 @@ class Tangent:
 
         R = np.column_stack([dv(rv, t, e) for e in np.eye(3)])
         d = R @ C
+        mass_after = None
+        if vals.get("DecrementMass"):
+            c_ex = float(vals["Isp"]) * float(vals["GravitationalAccel"]) / 1000.0  # km/s
+            nrm = float(np.linalg.norm(comp))
+            decay = np.exp(-nrm / c_ex)
+            m1 = float(sc.total_mass) * decay
+            dnrm = (comp / nrm) @ C if nrm > 0.0 else np.zeros(self.n)  # |E| at E = 0: subgradient 0
+            mass_after = decay * self.mt - m1 / c_ex * dnrm
         if cs in ("Local", "") and axes not in ("MJ2000Eq", "Inertial") and np.any(self.S):
             D = np.empty((3, 6))
             for k in range(6):
@@ -312,12 +363,22 @@ class Tangent:
 
         def after():
             self.S[3:6] += d
+            if mass_after is not None:
+                self.mt = mass_after
         return after
 
     # -- Propagate (called by PropagationService) ---------------------------------------------
-    def segment(self, stm: np.ndarray) -> None:
-        """Chain the STM (6, 6) of one integration segment of the current Propagate."""
-        self._phi = np.asarray(stm, dtype=float) @ self._phi
+    def segment(self, stm: np.ndarray, sens: np.ndarray | None = None) -> None:
+        """Chain one integration segment of the current Propagate: its STM (6, 6) and, when the
+        run carried them, its sensitivities (7, 1 + 4 k) to the initial mass and to the
+        parameters of :meth:`sensitivity_keys`' thrusters."""
+        T = np.eye(7)
+        T[:6, :6] = stm
+        if sens is not None:
+            T[:6, 6] = sens[:6, 0]
+        self._phi = T @ self._phi
+        if sens is not None and self._sp.shape[1]:
+            self._sp = T @ self._sp + sens[:, 1:1 + self._sp.shape[1]]
 
     def propagated(self, run, out, event, central: str, t0: float, y0: np.ndarray) -> None:
         """Apply the Propagate rule after the spacecraft reached ``out.t``.
@@ -342,17 +403,18 @@ class Tangent:
         self.stm_propagations += 1
         tau0 = self.tau.copy()
         moving = bool(np.any(tau0))
-        dy0 = self.S.copy()
+        dy0 = np.vstack([self.S, self.mt[None, :]])
         if moving:
-            dy0 -= np.outer(self._body_rate(central, t0), tau0)
+            dy0[:6] -= np.outer(self._body_rate(central, t0), tau0)
             dy0 -= np.outer(self._f(run, t0, y0), tau0)
-        dyf = self._phi @ dy0
+        dyf = self._phi @ dy0 + self._parameter_term()
         tf = float(out.t)
         yf = np.concatenate([out.states[0], [out.masses[0]]])
         ff = None
         if event is not None:
             ff = self._f(run, tf, yf)
             gy, gt = _event_partials(event, tf, yf)
+            gy = np.append(gy, 0.0)  # events of orbit parameters: no mass dependence
             dtf = -(gy @ dyf) / (gy @ ff + gt)
         elif any(self.ex.checked.refs[st.param].name in _ELAPSED for st in c.stops):
             dtf = tau0
@@ -360,18 +422,33 @@ class Tangent:
             dtf = np.zeros(self.n)
         if np.any(dtf):
             ff = self._f(run, tf, yf) if ff is None else ff
-            dyf = dyf + np.outer(ff, dtf) + np.outer(self._body_rate(central, tf), dtf)
-        self.S = dyf
+            dyf = dyf + np.outer(ff, dtf)
+            dyf[:6] += np.outer(self._body_rate(central, tf), dtf)
+        self.S = dyf[:6]
+        self.mt = dyf[6].copy()
         self.tau = np.asarray(dtf, dtype=float).copy()
 
+    def _parameter_term(self) -> np.ndarray:
+        """``S_p dp`` (7, n): the thrust-parameter sensitivities of the Propagate times the tangents
+        of those parameters (directions mapped into the propagator's axes, see
+        :meth:`PropagationService.thrust_direction_map`)."""
+        out = np.zeros((7, self.n))
+        sc = self.ex.world.spacecraft[self.plan.spacecraft]
+        for i, key in enumerate(self._keys):
+            tan = np.array([self.field_t.get((key, p), np.zeros(self.n)) for p in SENS_PARAMS])
+            J = self.ex.propagation.thrust_direction_map(sc, self._thruster[key])
+            tan[1:] = J @ tan[1:]
+            out += self._sp[:, 4 * i:4 * i + 4] @ tan
+        return out
+
     def _f(self, run, t: float, y7: np.ndarray) -> np.ndarray:
-        """Time derivative (6,) of a central-body state with the run's forces."""
+        """Time derivative (7,) of a central-body state and mass with the run's forces."""
         from missionseq.kernels.rhs import ND_PLAIN, rhs
 
         y = np.ascontiguousarray(y7, dtype=float).copy()
         dy = np.zeros(ND_PLAIN)
         rhs(float(t), y, dy, 1, ND_PLAIN, run.model)
-        return dy[:6]
+        return dy
 
     def _body_rate(self, central: str, t: float) -> np.ndarray:
         """d/dt (6,) of the central body's state relative to Earth (zero for Earth)."""

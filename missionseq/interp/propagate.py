@@ -175,7 +175,11 @@ class PropagationService:
         tangent = ex.ctx.tangent  # a solver's STM pass (missionseq.interp.derivatives), or None
         tangent = tangent if tangent is not None and tangent.tracks(names) else None
         y0 = np.concatenate([states[0], masses[:1]]) if tangent is not None else None
-        run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp, stm=tangent is not None)
+        # the tangent pass asks for the thrust-parameter / initial-mass sensitivities it needs
+        keys = tangent.sensitivity_keys(thrust[0] if thrust else None) if tangent is not None else None
+        sens = None if keys is None else [keys]
+        run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp, stm=tangent is not None,
+                         sensitivities=sens)
         bar = self._progress(t0, bound)
         try:
             while True:
@@ -189,7 +193,7 @@ class PropagationService:
                     raise self._positioned(exc, s) from exc
                 self._finish(names, sats, out, setup.central, masses)
                 if tangent is not None:
-                    tangent.segment(out.stm[0])
+                    tangent.segment(out.stm[0], None if out.sens is None else out.sens[0])
                 if out.fired is None:
                     if t_stop is None:
                         raise RunError("R307", "no stopping condition was met within 10 years of propagation",
@@ -199,7 +203,7 @@ class PropagationService:
                     break
                 # a wrap-around of an angle, not a real crossing: continue past it
                 run = prop.start(out.t, out.states, out.masses, thrust=thrust, mass_limits=limits, srp=srp,
-                                 stm=tangent is not None)
+                                 stm=tangent is not None, sensitivities=sens)
             if tangent is not None:
                 tangent.propagated(run, out, None if out.fired is None else events[out.fired], setup.central,
                                    t0, y0)
@@ -413,13 +417,22 @@ class PropagationService:
                                           origin=str(res.get(t, "Origin")), duty_cycle=float(f("DutyCycle")),
                                           scale_factor=float(f("ThrustScaleFactor")),
                                           decrement_mass=bool(res.get(t, "DecrementMass")),
-                                          g=float(f("GravitationalAccel"))))
+                                          g=float(f("GravitationalAccel")), key=own))
             any_thrust |= bool(lst)
             out.append(lst)
             tanks = self._burn_tanks(sc) if lst else []
             usable = sum(tk.fuel_mass for tk in tanks)
             limits.append(-np.inf if (not lst or any(tk.allow_negative for tk in tanks)) else sc.total_mass - usable)
         return (out if any_thrust else None), np.array(limits)
+
+    def thrust_direction_map(self, sc, thruster: str) -> np.ndarray:
+        """``d (ThrustSpec.direction) / d (ThrustDirection1..3)`` (3, 3) of ``thruster`` on ``sc``:
+        the identity for ``CoordinateSystem = Local``, else the (constant) rotation of the
+        non-rotating system's axes to MJ2000Eq that :meth:`_thrust` applies."""
+        cs = str(self.ex.res.get(thruster, "CoordinateSystem"))
+        if cs == "Local":
+            return np.eye(3)
+        return np.column_stack([self.ex.frames.inertial_thrust_direction(e, sc.epoch, cs) for e in np.eye(3)])
 
     def _power_w(self, sc) -> float:
         ps = self.ex.res.get(sc.name, "PowerSystem")

@@ -15,7 +15,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from missionseq.dynamics.forces import ChebTableLike, build_model, table_bodies, thrust_table
-from missionseq.dynamics.thrust import ThrustSpec
+from missionseq.dynamics.thrust import SENS_PARAMS, ThrustSpec
 from missionseq.kernels import integrators as _k
 from missionseq.kernels.rhs import (ND_PLAIN, ND_STM, NPAR_THRUSTER, NS_COL, body_distance, body_states,
                                     pass_through_scan, rhs)
@@ -36,7 +36,7 @@ START_ZERO_TOL = 1e-6
 #: parameter name of sensitivity column 0 (the mass at the run's STM epoch)
 SENS_INITIAL_MASS = "InitialMass"
 #: parameters of each tracked thruster, in column order
-SENS_THRUSTER_PARAMS = ("ThrustScaleFactor", "ThrustDirection1", "ThrustDirection2", "ThrustDirection3")
+SENS_THRUSTER_PARAMS = SENS_PARAMS
 
 
 class EphemerisProvider(Protocol):
