@@ -192,6 +192,26 @@ def _thrust_accel(sc, x, m, thr, wr, wv, out, tmp):
     return mdot
 
 
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _sens_rhs(sc, y, dy, o, npar, has_thrust, thr, wr, wv, wk):
+    """Derivatives of spacecraft ``sc``'s ``npar`` sensitivity columns (see the module docstring);
+    ``wk`` holds G, the thrust partials and da/dm. Not inlined: ballistic and STM-only right-hand
+    sides stay as small as before."""
+    for j in range(npar):
+        c = o + ND_STM + NS_COL * j
+        for i in range(3):
+            dy[c + i] = y[c + 3 + i]
+        for i in range(3):
+            acc = wk[AM0 + i] * y[c + 6]
+            for k in range(3):
+                acc += (wk[G0 + 3 * i + k] + wk[TR0 + 3 * i + k]) * y[c + k]
+                acc += wk[TR0 + 9 + 3 * i + k] * y[c + 3 + k]
+            dy[c + 3 + i] = acc
+        dy[c + 6] = 0.0
+    if has_thrust:
+        _thrust_sens(sc, wk[9:15], y[o + 6], thr, wr, wv, dy, o, wk)
+
+
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def _thrust_sens(sc, x, m, thr, wr, wv, dy, o, wk):
     """Add the forcing ``d a / d p`` of spacecraft ``sc``'s tracked thrusters (``T_PCOL >= 0``) to
@@ -500,19 +520,7 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
                     dy[p0 + (i + 3) * 6 + j] = acc
         if npar > 0:
             # sensitivity columns s = d[r v m]/dp: s' = [s_v; (G + Tr) s_r + Tv s_v + da/dm s_m; 0]
-            for j in range(npar):
-                c = o + ND_STM + NS_COL * j
-                for i in range(3):
-                    dy[c + i] = y[c + 3 + i]
-                for i in range(3):
-                    acc = wk[AM0 + i] * y[c + 6]
-                    for k in range(3):
-                        acc += (wk[G0 + 3 * i + k] + wk[TR0 + 3 * i + k]) * y[c + k]
-                        acc += wk[TR0 + 9 + 3 * i + k] * y[c + 3 + k]
-                    dy[c + 3 + i] = acc
-                dy[c + 6] = 0.0
-            if has_thrust:
-                _thrust_sens(s, wk[9:15], y[o + 6], thr, wr, wv, dy, o, wk)
+            _sens_rhs(s, y, dy, o, npar, has_thrust, thr, wr, wv, wk)
 
 
 @njit(cache=True, inline="always")
