@@ -142,3 +142,52 @@ def test_bare_thruster_field_still_falls_back(tmp_path):
     results = run_text(script(body, goal=(1.0, 2.0, 3.0)).replace("Achieve DC(Sat.Y", "%Achieve DC(Sat.Y")
                        .replace("Achieve DC(Sat.Z", "%Achieve DC(Sat.Z"), tmp_path)
     assert any("W403" in w and "Engine.ThrustScaleFactor" in w for w in results["warnings"])
+
+
+OPTIMIZE = """Optimize NLP {SolveMode = Solve, ExitMode = DiscardAndContinue};
+   Vary NLP(Sat.Engine.ThrustDirection2 = 0.3, {Perturbation = 1e-6, Lower = -1, Upper = 1});
+   Vary NLP(Sat.Engine.ThrustDirection3 = -0.2, {Perturbation = 1e-6, Lower = -1, Upper = 1});
+   BeginFiniteBurn Raise(Sat);
+   Propagate Prop(Sat) {Sat.ElapsedSecs = 400};
+   EndFiniteBurn Raise(Sat);
+   Minimize NLP(-Sat.Earth.SMA);
+EndOptimize;
+"""
+PLAIN = """Sat.Engine.ThrustDirection2 = %r;
+Sat.Engine.ThrustDirection3 = %r;
+BeginFiniteBurn Raise(Sat);
+Propagate Prop(Sat) {Sat.ElapsedSecs = 400};
+EndFiniteBurn Raise(Sat);
+sma = Sat.Earth.SMA;
+"""
+
+
+def optimize_script(body: str, method: str = "Analytic") -> str:
+    text = HEADER.format(fm=DE421_FM, method="ForwardDifference").replace(
+        "Create Propagator Prop;", HARDWARE + "Create Propagator Prop;")
+    return text.replace("BeginMissionSequence;", "Create IpoptOptimizer NLP;\nNLP.DerivativeMethod = "
+                        f"{method};\nNLP.Tolerance = 1e-7;\nNLP.MaximumIterations = 100;\nCreate Variable sma;\n"
+                        "BeginMissionSequence;") + body
+
+
+def test_optimize_thrust_pitch_for_maximum_sma(tmp_path):
+    """IPOPT with analytic gradients of the thrust direction: maximum SMA after a 400 s VNB burn.
+    Truth: the vertex of a parabola through plain passes (no derivatives) at +-2e-3 around the
+    optimum, per component."""
+    results = run_text(optimize_script(OPTIMIZE), tmp_path / "opt")
+    (entry,) = results["solvers"]
+    assert entry["converged"] and entry["derivatives"] == "stm", entry
+    assert not any("W403" in w for w in results["warnings"])
+    x = np.array([entry["variables"]["Sat.Engine.ThrustDirection2"], entry["variables"]["Sat.Engine.ThrustDirection3"]])
+
+    def sma(d):
+        return run_text(optimize_script(PLAIN % (float(d[0]), float(d[1]))), tmp_path / f"p{d[0]:+.6f}{d[1]:+.6f}")["variables"]["sma"]
+
+    h, f0 = 2e-3, sma(x)
+    for k in range(2):
+        e = np.eye(2)[k] * h
+        fp, fm = sma(x + e), sma(x - e)
+        assert fp < f0 and fm < f0  # a maximum
+        vertex = x[k] - h * (fp - fm) / (2 * (fp - 2 * f0 + fm))
+        assert abs(vertex - x[k]) < 1e-6, (k, vertex, x[k])
+    assert abs(x[1]) > 3e-4  # the optimum is not the tangential direction (Oberth: a little inward)
