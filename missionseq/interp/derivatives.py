@@ -135,6 +135,10 @@ def recognise(ex, s: A.SolverBlock) -> Plan:
                 changed_vars.add(ref.owner)
             elif _is_thrust_param(ex, ref):
                 sats.add(ref.owner)
+            elif (ref.kind == "field" and ref.name in SENS_PARAMS
+                  and ex.res.type_of(ref.owner) in ("ChemicalThruster", "ElectricThruster")):
+                raise NotDifferentiable(f"Vary {ref.label}: that is the thruster resource, while a spacecraft "
+                                        f"fires its own copy (vary <Spacecraft>.{ref.owner}.{ref.name})")
             elif not _is_burn_element(ex, ref):
                 raise NotDifferentiable(f"Vary {ref.label}: only Cartesian elements in EarthMJ2000Eq, "
                                         "ImpulsiveBurn elements, Variables and a spacecraft's thruster "

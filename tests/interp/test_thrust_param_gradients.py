@@ -141,7 +141,9 @@ def test_bare_thruster_field_still_falls_back(tmp_path):
     body = "   Vary DC(Engine.ThrustScaleFactor = 1.0, {Perturbation = 1e-6});\n" + BURN
     results = run_text(script(body, goal=(1.0, 2.0, 3.0)).replace("Achieve DC(Sat.Y", "%Achieve DC(Sat.Y")
                        .replace("Achieve DC(Sat.Z", "%Achieve DC(Sat.Z"), tmp_path)
-    assert any("W403" in w and "Engine.ThrustScaleFactor" in w for w in results["warnings"])
+    assert any("W403" in w and "vary <Spacecraft>.Engine.ThrustScaleFactor" in w for w in results["warnings"])
+    (entry,) = results["solvers"]
+    assert entry["status"] == "singular_jacobian"  # with finite differences: the goal does not move
 
 
 OPTIMIZE = """Optimize NLP {SolveMode = Solve, ExitMode = DiscardAndContinue};
