@@ -30,7 +30,10 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["ThrustSpec", "chemical_thrust_isp", "electric_thrust", "GMAT_THRUSTER_G"]
+__all__ = ["ThrustSpec", "chemical_thrust_isp", "electric_thrust", "GMAT_THRUSTER_G", "SENS_PARAMS"]
+
+#: thruster parameters whose sensitivities the propagator can carry (GMAT field names)
+SENS_PARAMS = ("ThrustScaleFactor", "ThrustDirection1", "ThrustDirection2", "ThrustDirection3")
 
 #: GMAT's default Thruster.GravitationalAccel, m/s^2 (``Thruster.cpp``: ``gravityAccel(9.81)``).
 GMAT_THRUSTER_G = 9.81
@@ -99,6 +102,9 @@ class ThrustSpec:
         GMAT DecrementMass.
     g : float
         GravitationalAccel, m/s^2 (GMAT default 9.81).
+    key : str | None
+        Name that identifies the thruster across runs and burn switches (the interpreter uses
+        ``Sat.Thruster``); ``Propagator.start(..., sensitivities=...)`` tracks thrusters by it.
     """
 
     direction: tuple[float, float, float]
@@ -110,6 +116,7 @@ class ThrustSpec:
     scale_factor: float = 1.0
     decrement_mass: bool = False
     g: float = GMAT_THRUSTER_G
+    key: str | None = None
 
     @property
     def axes_code(self) -> int:
