@@ -110,7 +110,26 @@ class Executor:
 
     # ---------------------------------------------------------------- simple commands
     def _assign(self, s: A.Assign) -> None:
+        if self.checked.calls.get(s) == "spacecraft_copy":
+            self._copy_spacecraft(s.value.parts[0], s.target.parts[0])
+            return
         self.compiler.assign_target(s.target, self.value(s.value), self.world)
+
+    def _copy_spacecraft(self, src: str, dst: str) -> None:
+        """GMAT's ``Dst = Src``: epoch, state, masses, tank fuel, SRP/drag properties, active
+        finite burns, covariance and the settings of its own hardware copies become Src's."""
+        import copy
+
+        from missionseq.interp.build import hardware_key
+
+        w = self.world
+        new = copy.deepcopy(w.spacecraft[src])
+        new.name = dst
+        w.spacecraft[dst] = new
+        prefix = hardware_key(src, "")
+        for (owner, fname), val in list(w.fields.items()):
+            if isinstance(owner, str) and owner.startswith(prefix):
+                w.fields[(hardware_key(dst, owner[len(prefix):]), fname)] = copy.deepcopy(val)
 
     def _maneuver(self, s: A.Maneuver) -> None:
         from missionseq.interp.burns import apply_impulsive

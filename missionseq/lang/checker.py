@@ -266,10 +266,25 @@ class _Checker:
                 self.bag.error("E116", f"Array '{obj.name}' is {self._array_shape(obj)} but the value is "
                                        f"{self._matrix_shape(rows)}", stmt.value.span)
                 return
+        elif t == "Spacecraft" and self._spacecraft_name(stmt.value) not in (None, obj.name):
+            # GMAT's object copy in the resource section: the source's fields as set so far
+            src = self._spacecraft_name(stmt.value)
+            self.assignments.setdefault(obj.name, []).extend(self.assignments.get(src, []))
+            return
         else:
-            self.bag.error("E113", f"a {t} cannot be assigned a value; set one of its fields", stmt.target.span)
+            self.bag.error("E113", f"a {t} cannot be assigned a value; set one of its fields, or copy "
+                                   f"another {t} ({obj.name} = Other{t})" if t == "Spacecraft" else
+                           f"a {t} cannot be assigned a value; set one of its fields", stmt.target.span)
             return
         self.assignments.setdefault(obj.name, []).append(((), stmt.value, stmt.span))
+
+    def _spacecraft_name(self, e) -> str | None:
+        """The name if ``e`` is a bare name of a created Spacecraft, else None."""
+        if isinstance(e, A.Name) and len(e.parts) == 1:
+            o = self.objects.get(e.parts[0])
+            if o is not None and o.type_name == "Spacecraft":
+                return o.name
+        return None
 
     @staticmethod
     def _array_shape(obj: ObjectInfo) -> tuple[int, int]:
@@ -491,6 +506,8 @@ class _Checker:
 
     def _stmt(self, s: A.Stmt, stack: tuple) -> None:  # noqa: C901 - one dispatch
         match s:
+            case A.Assign() if self._spacecraft_name(s.target) is not None:
+                self._spacecraft_copy(s)
             case A.Assign():
                 self._assign_target(s.target)
                 self._expr(s.value)
@@ -745,6 +762,22 @@ class _Checker:
         self.calls[e] = "function"
         for a in e.args:
             self._expr(a)
+
+    def _spacecraft_copy(self, s: A.Assign) -> None:
+        """``SatB = SatA`` in the mission sequence: GMAT copies the whole spacecraft (epoch, state,
+        masses, tank fuel, hardware settings). Both must carry the same hardware, so every
+        ``SatB.Tank.FuelMass``-style reference stays meaningful."""
+        dst = self._spacecraft_name(s.target)
+        src = self._spacecraft_name(s.value)
+        if src is None:
+            self.bag.error("E104", f"a Spacecraft can only be assigned another Spacecraft ({dst} = OtherSat)",
+                           s.value.span)
+            return
+        if sorted(self.attached.get(src, [])) != sorted(self.attached.get(dst, [])):
+            self.bag.error("E113", f"copying {src} into {dst} needs both to carry the same hardware "
+                                   f"({dst}: {', '.join(self.attached.get(dst, [])) or 'none'}; "
+                                   f"{src}: {', '.join(self.attached.get(src, [])) or 'none'})", s.span)
+        self.calls[s] = "spacecraft_copy"
 
     def _assign_target(self, t) -> None:
         if isinstance(t, A.Call):
