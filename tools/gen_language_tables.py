@@ -108,7 +108,9 @@ def _allowed(spec) -> str:
     if k == "matrix":
         return f"{spec.shape[0]}x{spec.shape[1]} numeric array" if spec.shape else "numeric array"
     if k == "epoch":
-        return "a number or a quoted date, in the owner's `DateFormat`"
+        return "a number or a quoted date, in the owner's `DateFormat` (`EpochFormat`)"
+    if k == "tracking":
+        return "a tracking strand and measurement types; repeated assignments add strands"
     if k == "any":
         return "accepted, not checked, not used"
     return _range(spec)
@@ -156,6 +158,7 @@ _CATEGORY_TITLES = {
     "subscriber": "Subscribers (outputs)",
     "solver": "Solvers",
     "analysis": "Covariance analyses (extension)",
+    "estimation": "Orbit determination",
 }
 
 

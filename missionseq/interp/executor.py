@@ -49,6 +49,8 @@ class RunContext:
     passes: list[SolverPass] = field(default_factory=list)
     solver_results: list[dict] = field(default_factory=list)
     analysis_results: list[dict] = field(default_factory=list)
+    #: RunCovarianceAnalysis results (run.json "estimation")
+    estimation_results: list[dict] = field(default_factory=list)
     #: the STM ("tangent") pass of a solver body while it runs (missionseq.interp.derivatives.Tangent)
     tangent: object | None = None
 
@@ -74,6 +76,7 @@ class Executor:
             A.Toggle: self._toggle, A.Stop: self._stop, A.OtherCommand: self._other, A.IfBlock: self._if,
             A.WhileBlock: self._while, A.ForBlock: self._for, A.SolverBlock: self._solver_block,
             A.ScriptBlock: self._script, A.AnalyzeBlock: self._analyze,
+            A.RunCovarianceAnalysis: self._run_covariance,
         }
 
     # ---------------------------------------------------------------- running
@@ -217,6 +220,11 @@ class Executor:
         from missionseq.interp.solver_glue import run_solver_block
 
         run_solver_block(self, s)
+
+    def _run_covariance(self, s: A.RunCovarianceAnalysis) -> None:
+        from missionseq.interp.od_glue import run_covariance_analysis
+
+        run_covariance_analysis(self, s)
 
     def _analyze(self, s: A.AnalyzeBlock) -> None:
         from missionseq.interp.analysis_glue import run_analyze_block

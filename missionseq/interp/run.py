@@ -89,7 +89,7 @@ def _results(checked, ex, ctx, status, error, wall) -> dict:
     out = {
         "script": checked.script.path, "status": status, "variables": variables, "spacecraft": spacecraft,
         "solvers": ctx.solver_results, "analyses": ctx.analysis_results, "outputs": list(ctx.outputs),
-        "warnings": list(ctx.warnings), "wall_s": wall,
+        "warnings": list(ctx.warnings), "wall_s": wall, "estimation": ctx.estimation_results,
     }
     if error is not None:
         out["error"] = {"code": error.code, "message": error.message,

@@ -347,6 +347,18 @@ class Stop:
 
 
 @dataclass(frozen=True, slots=True)
+class RunCovarianceAnalysis:
+    """``RunCovarianceAnalysis ['label'] Estimator`` (extension): the formal orbit-determination
+    covariance of a ``BatchEstimator``'s simulated tracking, stored in the spacecraft's
+    ``OrbitErrorCovariance``."""
+
+    label: str | None
+    estimator: str
+    estimator_span: Span
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
 class OtherCommand:
     """A command the language accepts but the engine does not model (``PenUp``, ``MarkPoint``,
     ``ClearPlot``, ...): the checker warns (plot-only) or errors (cannot execute)."""
@@ -440,6 +452,7 @@ Stmt = Union[
     Report,
     Toggle,
     Stop,
+    RunCovarianceAnalysis,
     OtherCommand,
     IfBlock,
     WhileBlock,

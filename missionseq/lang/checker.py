@@ -24,6 +24,7 @@ E113    not settable (assignment or ``Vary`` target)
 E114    command the engine cannot execute
 E115    stopping condition problem (no value; spacecraft not propagated)
 E116    bad ``Create Array`` dimensions / index
+E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis`` (no measurements, propagator, span, error model or noise)
 W201    unknown resource type (accepted, ignored)
 W202    GUI-only field (ignored)
 W203    plot-only command (ignored)
@@ -39,6 +40,7 @@ from dataclasses import dataclass, field
 from typing import Iterable
 
 from missionseq.lang import ast as A
+from missionseq.lang import estimation_check
 from missionseq.lang.diagnostics import DiagnosticBag, did_you_mean
 from missionseq.lang.span import Span
 from missionseq.model import schema as S
@@ -129,6 +131,7 @@ class _Checker:
         self.hardware_owner: dict[str, str] = {}
         self._warned_types: set[str] = set()
         self._warned_fields: set[tuple[str, str]] = set()
+        self._checked_estimators: set[str] = set()
 
     # ---------------------------------------------------------------- resources
     def run(self) -> CheckedScript:
@@ -347,6 +350,8 @@ class _Checker:
         k = spec.kind
         if k == "any":
             return True
+        if k == "tracking":
+            return estimation_check.check_tracking_config(self, value, what)
         if k in ("real", "integer"):
             v = self._literal_number(value)
             if v is None:
@@ -538,6 +543,8 @@ class _Checker:
                     self._need(t.dotted, t.span, SUBSCRIBER_TYPES, "Toggle")
             case A.Stop():
                 pass
+            case A.RunCovarianceAnalysis():
+                estimation_check.check_estimator(self, s, self._checked_estimators)
             case A.OtherCommand():
                 if s.keyword in PLOT_ONLY_COMMANDS:
                     self.bag.warn("W203", f"plot-only command '{s.keyword}' is ignored", s.span)
@@ -857,7 +864,7 @@ class _Checker:
 
 _COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "Target", "Optimize", "Vary",
                   "Achieve", "Minimize", "NonlinearConstraint", "Report", "Toggle", "Stop", "If", "While", "For",
-                  "BeginScript", "Analyze") + PLOT_ONLY_COMMANDS
+                  "BeginScript", "Analyze", "RunCovarianceAnalysis") + PLOT_ONLY_COMMANDS
 
 
 def check(script: A.Script) -> CheckedScript:

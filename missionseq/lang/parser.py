@@ -71,7 +71,7 @@ _OPENERS = {
 _CLOSERS = {v: k for k, v in _OPENERS.items()}
 _COMMANDS = {
     "PROPAGATE", "MANEUVER", "BEGIN_FINITE_BURN", "END_FINITE_BURN", "VARY", "ACHIEVE",
-    "MINIMIZE", "NONLINEAR_CONSTRAINT", "REPORT", "TOGGLE", "STOP",
+    "MINIMIZE", "NONLINEAR_CONSTRAINT", "REPORT", "TOGGLE", "STOP", "RUN_COVARIANCE",
 }
 _STATEMENT_KEYWORDS = {"CREATE", "BEGIN_MISSION", "ELSE"} | _COMMANDS | set(_OPENERS) | set(_CLOSERS)
 _LABELLED = _STATEMENT_KEYWORDS - {"CREATE"}
@@ -695,6 +695,10 @@ class _Builder:
     def r_stop(self, n: Tree) -> ast.Stop:
         return ast.Stop(self.label(n.children), self.span(n))
 
+    def r_run_covariance(self, n: Tree) -> ast.RunCovarianceAnalysis:
+        tok = self.first_token(n, "NAME")
+        return ast.RunCovarianceAnalysis(self.label(n.children), str(tok.value), self.span(tok), self.span(n))
+
     def r_other_command(self, n: Tree) -> ast.OtherCommand:
         kw = n.children[0]
         text = self.first_token(n, "OTHER_TEXT")
@@ -1060,7 +1064,7 @@ _NODE_KEYWORDS = {
     ast.Propagate: "Propagate", ast.Maneuver: "Maneuver", ast.Vary: "Vary", ast.Achieve: "Achieve",
     ast.Minimize: "Minimize", ast.NonlinearConstraint: "NonlinearConstraint", ast.Report: "Report",
     ast.Toggle: "Toggle", ast.Stop: "Stop", ast.IfBlock: "If", ast.WhileBlock: "While", ast.ForBlock: "For",
-    ast.ScriptBlock: "BeginScript", ast.AnalyzeBlock: "Analyze",
+    ast.ScriptBlock: "BeginScript", ast.AnalyzeBlock: "Analyze", ast.RunCovarianceAnalysis: "RunCovarianceAnalysis",
 }
 
 

@@ -8,7 +8,8 @@ Field kinds
 -----------
 ``real``, ``integer``, ``bool``, ``string``, ``enum`` (``choices``), ``ref`` (a resource of one of
 ``ref_types``, or one of the built-in names in ``builtins``), ``list`` (of refs or strings),
-``matrix`` (a numeric array, ``shape`` fixed or None), ``epoch`` (a number or a string, read with
+``matrix`` (a numeric array, ``shape`` fixed or None), ``tracking`` (a tracking strand
+``{{Station, Sat, Station}, 'Range', ...}``; each assignment adds one), ``epoch`` (a number or a string, read with
 the owner's ``DateFormat``), ``any`` (accepted, unchecked), ``gui`` (accepted and ignored with a
 warning: 3-D views, colours, window geometry).
 """
@@ -120,7 +121,7 @@ _ESTIMATION_FIELDS = ("SolveFors", "CdSigma", "CrSigma", "EstimationStateType", 
                       "SPADDragInterpolationMethod", "TLONG", "Cd_Sigma", "Cr_Sigma", "SPADSRPFile",
                       "SPADSRPScaleFactor")
 
-_POINT_TYPES = ("Spacecraft", "LibrationPoint", "Barycenter", "GroundStation")
+_POINT_TYPES = ("Spacecraft", "LibrationPoint", "Barycenter")
 _POINT_BUILTINS = CELESTIAL_BODIES + SPECIAL_POINTS
 _CS_REF = _ref("CoordinateSystem", default="EarthMJ2000Eq", builtins=BUILTIN_COORDINATE_SYSTEMS)
 
@@ -154,7 +155,8 @@ SPACECRAFT = TypeSpec(
         "Thrusters": _list("ChemicalThruster", "ElectricThruster"),
         "PowerSystem": _ref("SolarPowerSystem", "NuclearPowerSystem"),
         "AddHardware": _list("ChemicalTank", "ElectricTank", "ChemicalThruster", "ElectricThruster",
-                             "SolarPowerSystem", "NuclearPowerSystem"),
+                             "SolarPowerSystem", "NuclearPowerSystem", "Antenna", "Transponder",
+                             doc="Antenna and Transponder (GMAT's tracking hardware) are accepted and unused"),
         "OrbitErrorCovariance": FieldSpec("matrix", None, shape=(6, 6),
                                           doc="6x6 km, km/s; symmetric positive semi-definite"),
         "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
@@ -340,10 +342,71 @@ MONTE_CARLO = TypeSpec("MonteCarlo", {
     "Samples": _int(1000, lo=2), "Seed": _int(0, lo=0),
 }, category="analysis", doc="Extension: Monte Carlo sampling.")
 
+#: Measurement types of ``ErrorModel.Type`` and ``TrackingFileSet.AddTrackingConfig`` (GMAT's names;
+#: instantaneous geometric models, see docs/estimation.md).
+MEASUREMENT_TYPES = ("Range", "RangeRate", "Azimuth", "Elevation")
+
+GROUND_STATION = TypeSpec("GroundStation", {
+    "CentralBody": _ref(default="Earth", builtins=("Earth",), doc="only Earth stations are modelled"),
+    "StateType": _enum("Cartesian", "Cartesian", "Spherical",
+                       doc="Location1..3: body-fixed x, y, z (km), or latitude, longitude (deg), height (km)"),
+    "HorizonReference": _enum("Sphere", "Sphere", "Ellipsoid",
+                              doc="Sphere: geocentric latitude and radial up; Ellipsoid: geodetic (GMAT's names)"),
+    "Location1": _real(6378.1363, doc="x (km) or latitude (deg, -90..90)"),
+    "Location2": _real(0.0, doc="y (km) or longitude (deg)"),
+    "Location3": _real(0.0, doc="z (km) or height (km) above the sphere/ellipsoid"),
+    "Latitude": _real(lo=-90.0, hi=90.0, doc="deg; same as Location1 with StateType = Spherical"),
+    "Longitude": _real(doc="deg; same as Location2 with StateType = Spherical"),
+    "Altitude": _real(doc="km; same as Location3 with StateType = Spherical"),
+    "MinimumElevationAngle": _real(7.0, lo=-90.0, hi=90.0, doc="deg: elevation mask of the measurements"),
+    "Id": _str("StationId"),
+    "ErrorModels": _list("ErrorModel", doc="one ErrorModel per measurement type the station takes"),
+    **_unmodelled("AddHardware", "IonosphereModel", "TroposphereModel", "Temperature", "Pressure", "Humidity",
+                  "DataSource", "HorizonMaskFileName", "SpiceFrameId"),
+    **_gui(),
+}, category="estimation", doc="A tracking station fixed to the Earth (BodyFixed frame, docs/frames.md).")
+ERROR_MODEL = TypeSpec("ErrorModel", {
+    "Type": _enum("Range", *MEASUREMENT_TYPES, doc="GMAT's default DSN_SeqRange is not modelled"),
+    "NoiseSigma": _real(lo=0.0, lo_open=True, doc="1-σ noise, required: km, km/s or deg"),
+    "Bias": _real(0.0, doc="true bias of simulated data (estimator Monte Carlo); same unit"),
+    "BiasSigma": _real(1e70, lo=0.0, lo_open=True, doc="a priori σ of a solved-for bias (1e70: none)"),
+    "SolveFors": _list(builtins=("Bias",), doc="{} or {Bias}: one constant bias per station estimated"),
+}, category="estimation", doc="Noise and bias of one measurement type.")
+TRACKING_FILE_SET = TypeSpec("TrackingFileSet", {
+    "AddTrackingConfig": FieldSpec("tracking", doc="{{Station, Sat, Station}, 'Range', 'RangeRate'}; "
+                                                   "each assignment adds one strand"),
+    **_unmodelled("FileName", "RampTable", "UseLightTime", "UseRelativityCorrection", "UseETminusTAI",
+                  "SimRangeModuloConstant", "SimDopplerCountInterval", "DataFilters", "AberrationCorrection",
+                  "TimeGapForPassBreak", "MaxCentralAngleOfRayPath", "MinHeightOfRayPath",
+                  "SimTDRSServiceAccessList", "SimTDRSSmarId", "SimTDRSTrackerType", "SimTDRSNode4Frequency",
+                  "SimTDRSNode4FrequencyBand", "SimDataType"),
+}, category="estimation", doc="The tracking strands (station, spacecraft, measurement types) an estimator uses.")
+BATCH_ESTIMATOR = TypeSpec("BatchEstimator", {
+    "Measurements": _list("TrackingFileSet", doc="required"),
+    "Propagator": _ref("Propagator", doc="required: propagates the trajectory and its STM"),
+    "EstimationEpoch": _enum("FromParticipants", "FromParticipants",
+                             doc="the spacecraft's epoch when the command runs"),
+    "EstimationEpochFormat": _enum("FromParticipants", "FromParticipants"),
+    "EpochFormat": _enum("TAIModJulian", *EPOCH_FORMATS,
+                         doc="extension (GMAT Simulator's field): format of InitialEpoch, FinalEpoch"),
+    "InitialEpoch": FieldSpec("epoch", None, doc="extension: start of the tracking span, required"),
+    "FinalEpoch": FieldSpec("epoch", None, doc="extension: end of the tracking span, required"),
+    "MeasurementTimeStep": _real(60.0, lo=0.0, lo_open=True, doc="extension: s between measurements"),
+    "UseInitialCovariance": _bool(False, doc="a priori: the spacecraft's OrbitErrorCovariance (else none)"),
+    "ReportFile": _str("", doc="estimation report; default <name>.txt"),
+    **_unmodelled("MaximumIterations", "AbsoluteTol", "RelativeTol", "MaxConsecutiveDivergences",
+                  "OLSEInitialRMSSigma", "OLSEMultiplicativeConstant", "OLSEAdditiveConstant", "OLSEUseRMSP",
+                  "ILSEMaximumIterations", "ILSEMultiplicativeConstant", "InversionAlgorithm", "DataFile",
+                  "MatlabFile", "ShowAllResiduals", "ShowProgress", "ReportStyle", "FreezeIteration",
+                  "FreezeMeasurementEditing", "ResetBestRMSIfDiverging", "DataFilters", "StatisticsType",
+                  "ConvergentStatusFile"),
+}, category="estimation", doc="Batch least squares; `RunCovarianceAnalysis` computes its formal covariance.")
+
 #: Types GMAT scripts create that the engine accepts and ignores (one warning each).
 UNMODELLED_TYPES = (
     "OpenFramesInterface", "OpenFramesView", "GroundTrackPlot", "OrbitView3D", "Enhanced3DView",
     "DynamicDataDisplay", "EventLocator", "ContactLocator", "EclipseLocator", "SolarSystem",
+    "Antenna", "Transponder", "Transmitter", "Receiver", "Simulator", "AcceptFilter", "RejectFilter",
 )
 
 TYPES: dict[str, TypeSpec] = {
@@ -353,7 +416,8 @@ TYPES: dict[str, TypeSpec] = {
         NUCLEAR_POWER, IMPULSIVE_BURN, FINITE_BURN, FORCE_MODEL, PROPAGATOR, COORDINATE_SYSTEM,
         LIBRATION_POINT, BARYCENTER, VARIABLE, ARRAY, STRING, REPORT_FILE, EPHEMERIS_FILE, XY_PLOT,
         ORBIT_VIEW, DIFFERENTIAL_CORRECTOR, IPOPT_OPTIMIZER, *_GMAT_OPTIMIZERS.values(),
-        UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO,
+        UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO, GROUND_STATION, ERROR_MODEL, TRACKING_FILE_SET,
+        BATCH_ESTIMATOR,
     )
 }
 for _name in UNMODELLED_TYPES:

@@ -95,6 +95,20 @@ class TrackingGeometry:
         """``(strand, kind)`` of each solved-for bias, in parameter order (after the 6 states)."""
         return [(i, j) for i, s in enumerate(self.strands) for j, b in enumerate(s.solve_bias) if b]
 
+    def parameter_names(self) -> list[str]:
+        """Names of the estimated parameters: the state, then each bias (``'<station> <type> bias'``)."""
+        return ["X", "Y", "Z", "VX", "VY", "VZ"] + [f"{self.strands[i].station.name} {self.strands[i].kinds[j]} bias"
+                                                    for i, j in self.bias_columns()]
+
+    def observed(self, obs: "Observations") -> "TrackingGeometry":
+        """The same geometry without the solved-for biases of types a station never measured in
+        ``obs`` (such a bias is decoupled from everything else and cannot be estimated)."""
+        strands = []
+        for i, s in enumerate(self.strands):
+            seen = tuple(b and bool(np.any((obs.strand == i) & (obs.kind == j))) for j, b in enumerate(s.solve_bias))
+            strands.append(Strand(s.station, s.kinds, s.sigma, s.bias, seen, s.bias_sigma))
+        return TrackingGeometry(self.times, tuple(strands), self.station_rv, self.station_enu)
+
 
 @dataclass
 class Observations:
@@ -212,23 +226,23 @@ def information_matrix(H: NDArray[np.float64], sigma: NDArray[np.float64],
     return 0.5 * (lam + lam.T)
 
 
-def formal_covariance(lam: NDArray[np.float64]) -> NDArray[np.float64]:
+def formal_covariance(lam: NDArray[np.float64], names: Sequence[str] | None = None) -> NDArray[np.float64]:
     """``P = Λ⁻¹``, refused (:class:`ODError`) when the tracking does not determine every parameter.
 
     The test is on the unit-free scaled matrix ``D Λ D`` (``D = diag(Λ_ii^-1/2)``): its condition
-    number must stay below ``1 / SINGULAR_RCOND``."""
+    number must stay below ``1 / SINGULAR_RCOND``. ``names`` name the parameters in messages."""
     lam = np.asarray(lam, dtype=float)
     d = np.sqrt(np.diag(lam))
     if not np.all(d > 0):
-        bad = [int(i) for i in np.flatnonzero(~(d > 0))]
-        raise ODError(f"the measurements carry no information on parameter(s) {bad}: the tracking does not "
+        bad = [names[i] if names else str(i) for i in np.flatnonzero(~(d > 0))]
+        raise ODError(f"the measurements carry no information on {', '.join(bad)}: the tracking does not "
                       "determine the orbit (add measurements, stations or an a priori covariance)")
     scaled = lam / np.outer(d, d)
     w = np.linalg.eigvalsh(scaled)
     if w[0] <= SINGULAR_RCOND * w[-1]:
-        raise ODError(f"the information matrix is singular (scaled condition number {w[-1] / max(w[0], 1e-300):.3g}): "
-                      "the tracking does not determine the orbit (add measurements, stations or an a priori "
-                      "covariance)")
+        cond = f"scaled condition number {w[-1] / w[0]:.3g}" if w[0] > 0 else "rank deficient"
+        raise ODError(f"the information matrix is singular ({cond}): the tracking does not determine the orbit "
+                      "(add measurements, stations or an a priori covariance)")
     L = np.linalg.cholesky(scaled)
     inv = np.linalg.inv(L)
     P = (inv.T @ inv) / np.outer(d, d)

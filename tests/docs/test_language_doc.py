@@ -112,7 +112,7 @@ COMMAND_KEYWORDS = {
     A.Toggle: ("Toggle",), A.Stop: ("Stop",), A.OtherCommand: C.PLOT_ONLY_COMMANDS,
     A.IfBlock: ("If", "Else", "EndIf"), A.WhileBlock: ("While", "EndWhile"), A.ForBlock: ("For", "EndFor"),
     A.SolverBlock: ("Target", "EndTarget", "Optimize", "EndOptimize"), A.ScriptBlock: ("BeginScript", "EndScript"),
-    A.AnalyzeBlock: ("Analyze", "EndAnalyze"),
+    A.AnalyzeBlock: ("Analyze", "EndAnalyze"), A.RunCovarianceAnalysis: ("RunCovarianceAnalysis",),
 }
 
 

@@ -55,7 +55,7 @@ def test_noise_free_estimate_is_the_truth_and_covariance_is_lambda_inverse(setup
     x_guess = X_TRUE + np.array([2.0, -1.0, 1.5, 1e-3, -2e-3, 1e-3])
     est = batch_least_squares(trajectory, x_guess, geometry, obs)
     assert est.converged and est.iterations <= 6
-    np.testing.assert_allclose(est.state, X_TRUE, atol=1e-6)
+    np.testing.assert_allclose(est.state, X_TRUE, rtol=0, atol=1e-6)
     assert est.biases[0] == pytest.approx(3e-6, abs=1e-11)
     _, H = design(geometry, obs, states, stm)
     P = formal_covariance(information_matrix(H, obs.sigma))

@@ -33,7 +33,7 @@ def _tdb_seconds_and_erfa_dates(utc_dates):
 def test_geodetic_position_matches_erfa_gd2gce(site):
     lat, lon, h = site
     ref = erfa.gd2gce(RE, F, np.radians(lon), np.radians(lat), h)
-    np.testing.assert_allclose(geodetic_to_body_fixed(lat, lon, h, RE, F), ref, atol=1e-9)  # km: 1 um
+    np.testing.assert_allclose(geodetic_to_body_fixed(lat, lon, h, RE, F), ref, rtol=0, atol=1e-9)  # km: 1 um
 
 
 def test_station_inertial_state_matches_erfa_c2t06a():
@@ -43,30 +43,31 @@ def test_station_inertial_state_matches_erfa_c2t06a():
     for tdb_s, (t1, t2), (u1, u2) in _tdb_seconds_and_erfa_dates(dates):
         rv, enu = st.inertial(np.array([tdb_s]))
         c2t = erfa.c2t06a(t1, t2, u1, u2, 0.0, 0.0)  # UT1 = UTC, no polar motion (docs/frames.md)
-        np.testing.assert_allclose(rv[0, :3], c2t.T @ r_f, atol=1e-8)  # km: 10 um
+        # km: 0.1 mm (measured up to 2.8e-8 km: ~60 ns between our UTC/TDB chain and erfa's)
+        np.testing.assert_allclose(rv[0, :3], c2t.T @ r_f, rtol=0, atol=1e-7)
         # velocity: central difference (+-5 s) of erfa positions; truncation ~ w^3 r h^2 / 6 ~ 1e-8 km/s
         h = 5.0 / 86400.0
         rp = erfa.c2t06a(t1, t2 + h, u1, u2 + h, 0.0, 0.0).T @ r_f
         rm = erfa.c2t06a(t1, t2 - h, u1, u2 - h, 0.0, 0.0).T @ r_f
-        np.testing.assert_allclose(rv[0, 3:], (rp - rm) / 10.0, atol=2e-8)
+        np.testing.assert_allclose(rv[0, 3:], (rp - rm) / 10.0, rtol=0, atol=2e-8)
         assert abs(np.linalg.norm(rv[0, 3:]) - 7.2921150e-5 * np.hypot(r_f[0], r_f[1])) < 1e-6
         # the horizon's up axis is the geodetic normal (erfa's geodetic latitude of the station)
         lat = np.radians(GOLDSTONE[0])
         lon = np.radians(GOLDSTONE[1])
         up_f = np.array([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)])
-        np.testing.assert_allclose(enu[0, 2], c2t.T @ up_f, atol=1e-12)
-        np.testing.assert_allclose(enu[0] @ enu[0].T, np.eye(3), atol=1e-14)
+        np.testing.assert_allclose(enu[0, 2], c2t.T @ up_f, rtol=0, atol=1e-11)
+        np.testing.assert_allclose(enu[0] @ enu[0].T, np.eye(3), rtol=0, atol=1e-14)
 
 
 def test_sphere_and_cartesian_locations():
     # Sphere: geocentric latitude, height above the sphere
     st = station_from_location("S", "Spherical", "Sphere", (30.0, 45.0, 1.0), RE, F)
     np.testing.assert_allclose(np.linalg.norm(st.r_bf), RE + 1.0, rtol=1e-15)
-    np.testing.assert_allclose(st.enu_bf[2], st.r_bf / np.linalg.norm(st.r_bf), atol=1e-15)
+    np.testing.assert_allclose(st.enu_bf[2], st.r_bf / np.linalg.norm(st.r_bf), rtol=0, atol=1e-15)
     # Cartesian + Ellipsoid: the up axis is the geodetic normal of the same point given geodetically
     geo = station_from_location("G", "Spherical", "Ellipsoid", MADRID, RE, F)
     cart = station_from_location("C", "Cartesian", "Ellipsoid", geo.r_bf, RE, F)
-    np.testing.assert_allclose(cart.enu_bf, geo.enu_bf, atol=1e-12)
+    np.testing.assert_allclose(cart.enu_bf, geo.enu_bf, rtol=0, atol=1e-12)
     with pytest.raises(ODError, match="latitude"):
         station_from_location("X", "Spherical", "Ellipsoid", (95.0, 0.0, 0.0), RE, F)
     with pytest.raises(ODError, match="MinimumElevationAngle"):

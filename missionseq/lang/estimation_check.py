@@ -1,0 +1,170 @@
+"""Checks of the orbit-determination resources and of ``RunCovarianceAnalysis`` (part of the
+checker; see :mod:`missionseq.lang.checker` for the codes).
+
+- ``TrackingFileSet.AddTrackingConfig = {{GDS, Sat, GDS}, 'Range', 'RangeRate'}``: each
+  assignment adds one strand; names are resolved (E102/E108) and measurement types checked (E104)
+  where they are written.
+- ``RunCovarianceAnalysis Est``: the estimator's setup is complete (E117): measurements,
+  propagator, tracking span, one spacecraft, an ``ErrorModel`` with a ``NoiseSigma`` for every
+  measurement type of every station, station locations within range (E105).
+"""
+from __future__ import annotations
+
+from missionseq.lang import ast as A
+from missionseq.lang.diagnostics import did_you_mean
+from missionseq.model import schema as S
+
+__all__ = ["check_tracking_config", "check_estimator", "tracking_strands"]
+
+
+def _name(e) -> str | None:
+    if isinstance(e, A.Name) and len(e.parts) == 1:
+        return e.dotted
+    return None
+
+
+def check_tracking_config(ck, value: A.Expr, what: str) -> bool:
+    """``{{Station, Sat, Station}, 'Type', ...}``: a strand and at least one measurement type."""
+    bag = ck.bag
+    hint = "write {{Station, Sat, Station}, 'Range', 'RangeRate'}"
+    if not (isinstance(value, A.ListLit) and value.items and isinstance(value.items[0], A.ListLit)):
+        bag.error("E104", f"{what} takes a tracking strand and measurement types", value.span, hint)
+        return False
+    strand, types = value.items[0], value.items[1:]
+    ok = True
+    kinds = []
+    for n in strand.items:
+        name = _name(n)
+        obj = ck.objects.get(name) if name else None
+        if name is None:
+            bag.error("E104", f"{what}: a strand lists names", n.span, hint)
+            ok = False
+        elif obj is None or obj.builtin:
+            cands = [k for k, o in ck.objects.items() if o.type_name in ("GroundStation", "Spacecraft")]
+            bag.error("E102", f"unknown name '{name}' in {what}", n.span, did_you_mean(name, cands))
+            ok = False
+        elif obj.type_name not in ("GroundStation", "Spacecraft"):
+            bag.error("E108", f"{what}: a strand lists GroundStations and one Spacecraft, but '{name}' is a "
+                              f"{obj.type_name}", n.span)
+            ok = False
+        else:
+            kinds.append(obj.type_name)
+    if ok:
+        names = [_name(n) for n in strand.items]
+        if kinds.count("Spacecraft") != 1 or len(kinds) not in (2, 3):
+            bag.error("E104", f"{what}: a strand is {{Station, Sat, Station}} (two-way) or {{Sat, Station}} "
+                              "(one-way), with exactly one Spacecraft", strand.span)
+            ok = False
+        elif len(kinds) == 3 and (kinds[1] != "Spacecraft" or names[0] != names[2]):
+            bag.error("E104", f"{what}: two-way tracking is {{Station, Sat, Station}} with the same station at both "
+                              "ends (three-way tracking is not modelled)", strand.span)
+            ok = False
+    if not types:
+        bag.error("E104", f"{what} names no measurement type", value.span, hint)
+        ok = False
+    for t in types:
+        kind = t.value if isinstance(t, A.String) else _name(t)
+        if kind not in S.MEASUREMENT_TYPES:
+            bag.error("E104", f"{what}: measurement type {kind or 'here'!r} is not modelled; choose one of "
+                              f"{', '.join(S.MEASUREMENT_TYPES)}", t.span, did_you_mean(kind or "", S.MEASUREMENT_TYPES))
+            ok = False
+    return ok
+
+
+def tracking_strands(assignments) -> list[tuple[tuple[str, ...], tuple[str, ...], object]]:
+    """The strands of a TrackingFileSet's ``assignments``: (names, measurement types, span)."""
+    out = []
+    for path, value, span in assignments:
+        if path == ("AddTrackingConfig",):
+            names = tuple(_name(n) for n in value.items[0].items)
+            types = tuple(t.value if isinstance(t, A.String) else _name(t) for t in value.items[1:])
+            out.append((names, types, span))
+    return out
+
+
+def _last(ck, name: str, field: str):
+    """(literal expression, span) of the last assignment of ``name.field``, or (None, None)."""
+    for path, value, span in reversed(ck.assignments.get(name, [])):
+        if path == (field,):
+            return value, span
+    return None, None
+
+
+def _names(value) -> list[str]:
+    if isinstance(value, A.ListLit):
+        return [n for n in (_name(i) if not isinstance(i, A.String) else i.value for i in value.items) if n]
+    n = _name(value) if value is not None else None
+    return [n] if n else []
+
+
+def check_estimator(ck, s: A.RunCovarianceAnalysis, checked: set[str]) -> None:
+    """Completeness of the estimator's setup (E117), reported once per estimator."""
+    obj = ck._need(s.estimator, s.estimator_span, ("BatchEstimator",), "RunCovarianceAnalysis")
+    if obj is None or obj.name in checked:
+        return
+    checked.add(obj.name)
+    bag, est = ck.bag, obj.name
+    sets, _ = _last(ck, est, "Measurements")
+    sets = _names(sets)
+    if not sets:
+        bag.error("E117", f"BatchEstimator {est} has no Measurements (a list of TrackingFileSets)", s.estimator_span)
+    if _last(ck, est, "Propagator")[0] is None:
+        bag.error("E117", f"BatchEstimator {est} has no Propagator", s.estimator_span)
+    for f in ("InitialEpoch", "FinalEpoch"):
+        if _last(ck, est, f)[0] is None:
+            bag.error("E117", f"BatchEstimator {est} has no {f}: the tracking span to simulate", s.estimator_span,
+                      f"set {est}.EpochFormat, {est}.InitialEpoch and {est}.FinalEpoch")
+    spacecraft: dict[str, object] = {}
+    stations: dict[str, set[str]] = {}
+    for fs in sets:
+        strands = tracking_strands(ck.assignments.get(fs, []))
+        if not strands:
+            bag.error("E117", f"TrackingFileSet {fs} has no AddTrackingConfig", ck.objects[fs].span)
+        for names, types, span in strands:
+            for n in names:
+                if ck.objects[n].type_name == "Spacecraft":
+                    spacecraft.setdefault(n, span)
+                else:
+                    stations.setdefault(n, set()).update(types)
+                    _check_types(ck, n, types, span)
+    if len(spacecraft) > 1:
+        first, *others = spacecraft
+        bag.error("E117", f"BatchEstimator {est} tracks {', '.join(spacecraft)}: one spacecraft per estimator "
+                          "is modelled", spacecraft[others[0]])
+    for st in stations:
+        _check_location(ck, st)
+
+
+def _check_types(ck, station: str, types, span) -> None:
+    models, mspan = _last(ck, station, "ErrorModels")
+    by_type: dict[str, list[str]] = {}
+    for m in _names(models):
+        t, _ = _last(ck, m, "Type")
+        kind = ck._bare_name(t) if t is not None else S.ERROR_MODEL.fields["Type"].default
+        by_type.setdefault(kind, []).append(m)
+    for kind in types:
+        have = by_type.get(kind, [])
+        if not have:
+            ck.bag.error("E117", f"GroundStation {station} has no ErrorModel of Type '{kind}'", span,
+                         f"create one (Type = '{kind}', NoiseSigma = ...) and add it to {station}.ErrorModels")
+        elif len(have) > 1:
+            ck.bag.error("E117", f"GroundStation {station} has {len(have)} ErrorModels of Type '{kind}' "
+                                 f"({', '.join(have)}); give one", mspan)
+        elif _last(ck, have[0], "NoiseSigma")[0] is None:
+            ck.bag.error("E117", f"ErrorModel {have[0]} has no NoiseSigma", ck.objects[have[0]].span,
+                         "km for Range, km/s for RangeRate, deg for angles")
+
+
+def _check_location(ck, st: str) -> None:
+    state_type, _ = _last(ck, st, "StateType")
+    spherical = state_type is not None and ck._bare_name(state_type) == "Spherical"
+    for alias in ("Latitude", "Longitude", "Altitude"):
+        value, span = _last(ck, st, alias)
+        if value is not None and not spherical:
+            ck.bag.error("E105", f"{st}.{alias} needs {st}.StateType = Spherical", span)
+    lat, span = _last(ck, st, "Location1")
+    if spherical and lat is not None:
+        v = ck._literal_number(lat)
+        if v is not None and not -90.0 <= v <= 90.0:
+            ck.bag.error("E105", f"{st}.Location1 is the latitude with StateType = Spherical: it must be within "
+                                 f"-90..90 deg, not {v:g}", span)

@@ -1,0 +1,196 @@
+"""Orbit-determination resources and RunCovarianceAnalysis in scripts: positioned errors (exit 1 from
+the checker, exit 2 at run time, never a traceback), GMAT's fields accepted, the a priori, and the
+result recorded in run.json and the report."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from missionseq.cli import main
+from missionseq.interp.run import run_checked
+from missionseq.lang.checker import check
+from missionseq.lang.diagnostics import RunError, ScriptError
+from missionseq.lang.parser import parse_text
+
+BASE = """Create Spacecraft Sat
+Sat.DateFormat = UTCGregorian
+Sat.Epoch = '01 Jan 2025 00:00:00.000'
+Sat.X = -12000
+Sat.Y = 21000
+Sat.Z = 6000
+Sat.VX = -3.1
+Sat.VY = -1.2
+Sat.VZ = 1.9
+Sat.SolveFors = {CartesianState}
+Create Propagator Prop
+Prop.Accuracy = 1e-12
+Create ErrorModel R RR
+R.Type = 'Range'
+R.NoiseSigma = 0.005
+RR.Type = 'RangeRate'
+RR.NoiseSigma = 1e-6
+Create GroundStation GDS MAD
+GDS.StateType = Spherical
+GDS.HorizonReference = Ellipsoid
+GDS.Location1 = 35.4267
+GDS.Location2 = -116.89
+GDS.Location3 = 1.0
+GDS.MinimumElevationAngle = 10
+GDS.ErrorModels = {R, RR}
+MAD.StateType = Spherical
+MAD.HorizonReference = Ellipsoid
+MAD.Latitude = 40.4314
+MAD.Longitude = -4.2481
+MAD.Altitude = 0.83
+MAD.ErrorModels = {R, RR}
+Create TrackingFileSet Data
+Data.AddTrackingConfig = {{GDS, Sat, GDS}, 'Range', 'RangeRate'}
+Data.AddTrackingConfig = {{MAD, Sat, MAD}, 'Range', 'RangeRate'}
+Create BatchEstimator BLS
+BLS.Measurements = {Data}
+BLS.Propagator = Prop
+BLS.EpochFormat = UTCGregorian
+BLS.InitialEpoch = '01 Jan 2025 00:00:00.000'
+BLS.FinalEpoch = '02 Jan 2025 00:00:00.000'
+BLS.MeasurementTimeStep = 300
+BeginMissionSequence
+Propagate Prop(Sat) {Sat.ElapsedDays = 1}
+RunCovarianceAnalysis 'OD' BLS
+"""
+
+
+def _variant(replace: dict[str, str | None] | None = None, add: str = "", mission_add: str = "") -> str:
+    lines = BASE.splitlines()
+    out = []
+    for ln in lines:
+        key = next((k for k in (replace or {}) if ln.startswith(k)), None)
+        if key is None:
+            out.append(ln)
+        elif replace[key] is not None:
+            out.append(replace[key])
+        if ln == "BeginMissionSequence" and add:
+            out.insert(len(out) - 1, add)
+    return "\n".join(out) + "\n" + mission_add
+
+
+def _errors(text: str) -> list[tuple[str, int, str]]:
+    with pytest.raises(ScriptError) as ei:
+        check(parse_text(text, "od.mission"))
+    return [(d.code, d.span.line, d.message) for d in ei.value.diagnostics]
+
+
+def _line(text: str, start: str) -> int:
+    return next(i for i, ln in enumerate(text.splitlines(), 1) if ln.startswith(start))
+
+
+@pytest.mark.parametrize("replace, code, at, words", [
+    ({"Data.AddTrackingConfig = {{MAD": "Data.AddTrackingConfig = {{MADX, Sat, MADX}, 'Range'}"}, "E102",
+     "Data.AddTrackingConfig = {{MADX", "unknown name 'MADX'"),
+    ({"GDS.MinimumElevationAngle": "GDS.MinimumElevationAngle = 95"}, "E105", "GDS.MinimumElevationAngle",
+     "<= 90"),
+    ({"GDS.Location1": "GDS.Location1 = 135"}, "E105", "GDS.Location1", "latitude"),
+    ({"RR.NoiseSigma": None}, "E117", "Create ErrorModel", "no NoiseSigma"),
+    ({"MAD.ErrorModels": "MAD.ErrorModels = {R}"}, "E117", "Data.AddTrackingConfig = {{MAD",
+     "no ErrorModel of Type 'RangeRate'"),
+    ({"Data.AddTrackingConfig = {{MAD": "Data.AddTrackingConfig = {{MAD, Sat, MAD}, 'DSN_TCP'}"}, "E104",
+     "Data.AddTrackingConfig = {{MAD", "not modelled"),
+    ({"Data.AddTrackingConfig = {{MAD": "Data.AddTrackingConfig = {{MAD, Sat, GDS}, 'Range'}"}, "E104",
+     "Data.AddTrackingConfig = {{MAD", "three-way"),
+    ({"Data.AddTrackingConfig = {{MAD": "Data.AddTrackingConfig = {{MAD, Prop}, 'Range'}"}, "E108",
+     "Data.AddTrackingConfig = {{MAD", "is a Propagator"),
+    ({"BLS.Propagator": None}, "E117", "RunCovarianceAnalysis", "no Propagator"),
+    ({"BLS.FinalEpoch": None}, "E117", "RunCovarianceAnalysis", "no FinalEpoch"),
+    ({"BLS.Measurements": None}, "E117", "RunCovarianceAnalysis", "no Measurements"),
+    ({"RunCovarianceAnalysis": "RunCovarianceAnalysis Prop"}, "E108", "RunCovarianceAnalysis", "BatchEstimator"),
+    ({"RunCovarianceAnalysis": "RunCovarianceAnalysis BLX"}, "E102", "RunCovarianceAnalysis", "unknown name"),
+    ({"GDS.StateType": "GDS.StateType = Cartesian", "GDS.Location1": "GDS.Latitude = 35"}, "E105", "GDS.Latitude",
+     "StateType = Spherical"),
+])
+def test_check_errors_are_positioned(replace, code, at, words):
+    text = _variant(replace)
+    errs = _errors(text)
+    assert any(c == code and ln == _line(text, at) and words in msg for c, ln, msg in errs), errs
+
+
+def test_two_spacecraft_in_one_estimator_is_an_error():
+    text = _variant(add="Create Spacecraft Sat2\nData.AddTrackingConfig = {{GDS, Sat2, GDS}, 'Range'}")
+    errs = _errors(text)
+    assert any(c == "E117" and "one spacecraft per estimator" in m for c, _, m in errs), errs
+
+
+def test_gmat_estimation_fields_are_accepted_with_warnings():
+    extra = "\n".join(["Create Antenna HGA", "Create Transponder XPDR", "Sat.AddHardware = {HGA, XPDR}",
+                       "Data.UseLightTime = true", "Data.FileName = {'sim.gmd'}", "BLS.MaximumIterations = 10",
+                       "GDS.IonosphereModel = 'IRI2007'", "R.Bias = 0.0", "R.SolveFors = {}"])
+    checked = check(parse_text(_variant(add=extra), "od.mission"))
+    codes = [(w.code, w.message) for w in checked.warnings]
+    assert any(c == "W207" and "UseLightTime" in m for c, m in codes), codes
+    assert any(c == "W207" and "SolveFors" in m for c, m in codes), codes  # Spacecraft.SolveFors
+    assert any(c == "W201" and "Antenna" in m for c, m in codes), codes
+
+
+def test_run_stores_the_covariance_and_records_it(tmp_path):
+    res = run_checked(check(parse_text(_variant(), "od.mission")), tmp_path, quiet=True)
+    e = res["estimation"][0]
+    assert e["label"] == "OD" and e["spacecraft"] == "Sat" and e["apriori"] == "none"
+    assert e["measurements"]["Range"] == e["measurements"]["RangeRate"] > 0
+    assert sum(s["measurements"]["Range"] for s in e["stations"]) == e["measurements"]["Range"]
+    P = np.array(e["covariance"])
+    assert np.all(np.linalg.eigvalsh(P) > 0)
+    np.testing.assert_allclose(e["sigma_position_km"], np.sqrt(np.diag(P))[:3])
+    assert e["epoch_utc"].startswith("2025-01-01T23:59:59") or e["epoch_utc"].startswith("2025-01-02T00:00:00")
+    on_disk = json.loads((tmp_path / "run.json").read_text())
+    assert on_disk["estimation"][0]["covariance"] == e["covariance"]
+    text = (tmp_path / "BLS.txt").read_text()
+    assert "formal covariance of Sat" in text and "GDS (two-way, mask 10 deg)" in text
+
+
+def test_a_priori_from_the_spacecraft_tightens_the_covariance(tmp_path):
+    free = run_checked(check(parse_text(_variant(), "od.mission")), tmp_path / "a", quiet=True)
+    P_free = np.array(free["estimation"][0]["covariance"])
+    P0 = np.diag([1e-4, 1e-4, 1e-4, 1e-10, 1e-10, 1e-10])
+    # the spacecraft's covariance is taken as the a priori at the estimation epoch (not mapped)
+    cov = "Sat.OrbitErrorCovariance = [" + "; ".join(" ".join(repr(float(v)) for v in row) for row in P0) + "]"
+    text = _variant(add=cov + "\nBLS.UseInitialCovariance = true")
+    with_prior = run_checked(check(parse_text(text, "od.mission")), tmp_path / "b", quiet=True)
+    e = with_prior["estimation"][0]
+    assert e["apriori"] == "Sat.OrbitErrorCovariance"
+    P = np.array(e["covariance"])
+    # information adds: P⁻¹ = P_free⁻¹ + P0⁻¹ (same tracking, same epoch)
+    np.testing.assert_allclose(np.linalg.inv(P), np.linalg.inv(P_free) + np.linalg.inv(P0), rtol=1e-8)
+
+
+def test_no_measurements_is_a_positioned_run_time_error(tmp_path, capsys):
+    text = _variant({"GDS.MinimumElevationAngle": "GDS.MinimumElevationAngle = 89.99",
+                     "MAD.ErrorModels": "MAD.ErrorModels = {R, RR}\nMAD.MinimumElevationAngle = 89.99"})
+    path = tmp_path / "od.mission"
+    path.write_text(text)
+    rc = main(["run", str(path), "--out", str(tmp_path / "out"), "-q"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert f"od.mission:{_line(text, 'RunCovarianceAnalysis')}:1: error[R702]" in err and "no measurements" in err
+    assert "Traceback" not in err
+
+
+def test_undetermined_state_is_a_positioned_run_time_error(tmp_path):
+    # one station, range only, two epochs: six parameters cannot be determined
+    text = _variant({"Data.AddTrackingConfig = {{GDS": "Data.AddTrackingConfig = {{GDS, Sat, GDS}, 'Range'}",
+                     "Data.AddTrackingConfig = {{MAD": None, "BLS.MeasurementTimeStep": "BLS.MeasurementTimeStep = 43200"})
+    with pytest.raises(RunError) as ei:
+        run_checked(check(parse_text(text, "od.mission")), tmp_path, quiet=True)
+    assert ei.value.code == "R701" and ei.value.span.line == _line(text, "RunCovarianceAnalysis")
+    assert "does not determine the orbit" in ei.value.message
+
+
+def test_bad_epoch_and_reversed_span_are_run_time_errors(tmp_path):
+    text = _variant({"BLS.FinalEpoch": "BLS.FinalEpoch = '31 Dec 2024 00:00:00.000'"})
+    with pytest.raises(RunError) as ei:
+        run_checked(check(parse_text(text, "od.mission")), tmp_path / "a", quiet=True)
+    assert ei.value.code == "R701" and "before its InitialEpoch" in ei.value.message
+    assert ei.value.span.line == _line(text, "BLS.FinalEpoch")
+    text = _variant({"BLS.InitialEpoch": "BLS.InitialEpoch = '32 Jan 2025 00:00:00.000'"})
+    with pytest.raises(RunError) as ei:
+        run_checked(check(parse_text(text, "od.mission")), tmp_path / "b", quiet=True)
+    assert ei.value.code == "R701" and ei.value.span.line == _line(text, "BLS.InitialEpoch")
