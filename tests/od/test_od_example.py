@@ -152,3 +152,20 @@ def test_the_analyze_blocks_sample_the_stored_covariance(run):
         assert delta[("SatB", m)] < delta[("SatA", m)]
     report = (out / "od_covariance_estimation.txt").read_text()
     assert report.count("RunCovarianceAnalysis") == 2 and "stored in SatA.OrbitErrorCovariance" in report
+
+
+def test_lunar_planning_epoch_example_runs(tmp_path):
+    """The study's planning-epoch OD (translunar coast, Earth-Moon-Sun point masses): both strategies
+    see the same passes, and adding two-way range to the Doppler (without biases) shrinks every σ."""
+    path = EXAMPLE.parent / "od_lunar_planning.mission"
+    results = missionseq.load(path).run(out=tmp_path)
+    assert results["status"] == "completed"
+    doppler, ranging = results["estimation"]
+    assert doppler["solved_biases"] and not ranging["solved_biases"]
+    for a, b in zip(doppler["stations"], ranging["stations"]):
+        assert a["measurements"]["RangeRate"] == b["measurements"]["Range"] == b["measurements"]["RangeRate"]
+        assert [p["epochs"] for p in a["passes"]] == [p["epochs"] for p in b["passes"]]
+    assert np.all(np.array(ranging["sigma_position_km"]) < np.array(doppler["sigma_position_km"]))
+    assert np.all(np.array(ranging["sigma_velocity_km_s"]) < np.array(doppler["sigma_velocity_km_s"]))
+    # the last command's covariance is the one the spacecraft carries on
+    assert results["estimation"][-1]["epoch_utc"].startswith("2022-11-17T02:29:59")

@@ -194,3 +194,24 @@ def test_bad_epoch_and_reversed_span_are_run_time_errors(tmp_path):
     with pytest.raises(RunError) as ei:
         run_checked(check(parse_text(text, "od.mission")), tmp_path / "b", quiet=True)
     assert ei.value.code == "R701" and ei.value.span.line == _line(text, "BLS.InitialEpoch")
+
+
+def test_angles_and_a_cartesian_station(tmp_path):
+    """Azimuth/elevation data run; a Cartesian station at erfa's geodetic position of Goldstone gives
+    the covariance of the Spherical/Ellipsoid one."""
+    import erfa
+
+    x, y, z = erfa.gd2gce(6378.1363, 0.0033527, np.radians(-116.89), np.radians(35.4267), 1.0)
+    angles = {"Data.AddTrackingConfig = {{GDS": "Data.AddTrackingConfig = {{GDS, Sat, GDS}, 'Range', 'Azimuth', "
+                                                "'Elevation'}",
+              "GDS.ErrorModels": "GDS.ErrorModels = {R, RR, AZ, EL}"}
+    add = "Create ErrorModel AZ EL\nAZ.Type = 'Azimuth'\nAZ.NoiseSigma = 0.01\nEL.Type = 'Elevation'\nEL.NoiseSigma = 0.01"
+    geo = run_checked(check(parse_text(_variant(angles, add=add), "od.mission")), tmp_path / "a", quiet=True)
+    cart = dict(angles)
+    cart.update({"GDS.StateType": "GDS.StateType = Cartesian", "GDS.Location1": f"GDS.Location1 = {float(x)!r}",
+                 "GDS.Location2": f"GDS.Location2 = {float(y)!r}", "GDS.Location3": f"GDS.Location3 = {float(z)!r}"})
+    car = run_checked(check(parse_text(_variant(cart, add=add), "od.mission")), tmp_path / "b", quiet=True)
+    e1, e2 = geo["estimation"][0], car["estimation"][0]
+    assert e1["measurements"]["Azimuth"] == e1["measurements"]["Elevation"] > 0
+    assert e1["measurements"] == e2["measurements"]
+    np.testing.assert_allclose(e2["covariance"], e1["covariance"], rtol=1e-9, atol=0)
