@@ -198,6 +198,25 @@ def _check_written(ex, s: A.AnalyzeBlock, items: list[OutputItem]) -> None:
 
 
 # ---------------------------------------------------------------- input covariance
+def _stale_covariance(ex, sc, span, source: str) -> None:
+    """Warn when a RunCovarianceAnalysis covariance is used at another epoch than it was computed for
+    (it is used as given: nothing maps it through the propagation in between)."""
+    t_cov = sc.covariance_epoch
+    if t_cov is None or abs(sc.epoch - t_cov) <= 1e-3:
+        return
+    from missionseq.time import TimeError, utc_iso
+
+    def utc(t):
+        try:
+            return utc_iso(t) + " UTC"
+        except TimeError:
+            return f"TDB {t:.3f} s"
+
+    ex.ctx.warnings.append(f"{span}: warning[W603]: {source} was computed by RunCovarianceAnalysis for "
+                           f"{utc(t_cov)}, but {sc.name} is at {utc(sc.epoch)}: it is used as given, not mapped "
+                           "(run RunCovarianceAnalysis where the analysis starts)")
+
+
 def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, dict]:
     """The 6x6 input covariance (validated, repaired if asked) and a description for run.json."""
     from missionseq.covariance import CovarianceError, repair_covariance, validate_covariance
@@ -211,6 +230,7 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
                 and e.parts[0] in ex.world.spacecraft:
             P = ex.world.spacecraft[e.parts[0]].covariance
             repair_sc = e.parts[0]
+            _stale_covariance(ex, ex.world.spacecraft[e.parts[0]], opt.span, e.dotted)
         elif isinstance(e, A.Name) and len(e.parts) == 1 and e.dotted in ex.world.arrays:
             P = ex.world.arrays[e.dotted]
             repair_sc = None
@@ -227,6 +247,7 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
         if P is None:
             raise RunError("R601", f"{sc_name} has no OrbitErrorCovariance; set it or give "
                                    "{Covariance = ...} on the Analyze block", s.span)
+        _stale_covariance(ex, ex.world.spacecraft[sc_name], span, source)
     P = np.array(P, dtype=float)
     try:
         P = validate_covariance(P, source, size=6)

@@ -28,6 +28,8 @@ from missionseq.lang.estimation_check import tracking_strands
 
 #: frame of the covariance (the internal frame)
 FRAME = "EarthMJ2000Eq"
+#: more measurement epochs than this is refused (a mistyped step or span)
+MAX_EPOCHS = 2_000_000
 
 
 def _epoch(ex, est: str, field: str) -> float:
@@ -122,7 +124,12 @@ def run_covariance_analysis(ex, s: A.RunCovarianceAnalysis) -> None:
     t_start, t_end = _epoch(ex, est, "InitialEpoch"), _epoch(ex, est, "FinalEpoch")
     if t_end < t_start:
         raise RunError("R701", f"{est}.FinalEpoch is before its InitialEpoch", ex.res.span(est, "FinalEpoch"))
-    times = sample_times(t_start, t_end, float(v["MeasurementTimeStep"]))
+    step = float(v["MeasurementTimeStep"])
+    if (t_end - t_start) / step + 1 > MAX_EPOCHS:
+        raise RunError("R701", f"{est}: {(t_end - t_start) / step + 1:.3g} measurement epochs (span / "
+                               f"MeasurementTimeStep) is more than {MAX_EPOCHS:,}; use a longer step",
+                       ex.res.span(est, "MeasurementTimeStep"))
+    times = sample_times(t_start, t_end, step)
     t0 = float(sc.epoch)
     prop_name = str(v["Propagator"])
     prop = ex.propagation.propagator(prop_name, min(t0, times[0]), max(t0, times[-1]))
@@ -143,6 +150,7 @@ def run_covariance_analysis(ex, s: A.RunCovarianceAnalysis) -> None:
     lam = information_matrix(H, obs.sigma, apriori_information(geometry, P0))
     P = formal_covariance(lam, geometry.parameter_names())
     sc.covariance = P[:6, :6].copy()
+    sc.covariance_epoch = t0
     if ex.ctx.silent:
         return  # inside a solver's iterations: the converged pass records it
     entry = _entry(s, est, sc_name, t0, times, geometry, obs, info, apriori, P)

@@ -34,6 +34,8 @@ class SpacecraftState:
     srp_area: float
     drag_area: float
     covariance: np.ndarray | None = None
+    #: epoch (TDB s) at which RunCovarianceAnalysis computed ``covariance`` (None: given by the script)
+    covariance_epoch: float | None = None
     #: finite burns currently firing on this spacecraft (names)
     active_burns: list[str] = field(default_factory=list)
 

@@ -215,3 +215,27 @@ def test_angles_and_a_cartesian_station(tmp_path):
     assert e1["measurements"]["Azimuth"] == e1["measurements"]["Elevation"] > 0
     assert e1["measurements"] == e2["measurements"]
     np.testing.assert_allclose(e2["covariance"], e1["covariance"], rtol=1e-9, atol=0)
+
+
+def test_too_many_epochs_is_refused(tmp_path):
+    text = _variant({"BLS.MeasurementTimeStep": "BLS.MeasurementTimeStep = 0.01"})
+    with pytest.raises(RunError) as ei:
+        run_checked(check(parse_text(text, "od.mission")), tmp_path, quiet=True)
+    assert ei.value.code == "R701" and ei.value.span.line == _line(text, "BLS.MeasurementTimeStep")
+
+
+def test_a_covariance_used_at_another_epoch_is_flagged(tmp_path):
+    """Analyze samples Sat.OrbitErrorCovariance as it is; if the spacecraft moved after the OD, W603."""
+    analyze = """Create MonteCarlo MC
+MC.Samples = 3
+Create Variable r"""
+    mission = "Propagate Prop(Sat) {Sat.ElapsedSecs = 600}\nAnalyze MC (Sat) {Outputs = {r}}\n   r = Sat.RMAG\nEndAnalyze\n"
+    res = run_checked(check(parse_text(_variant(add=analyze, mission_add=mission), "od.mission")), tmp_path / "a",
+                      quiet=True)
+    assert any("warning[W603]" in w and "not mapped" in w for w in res["warnings"]), res["warnings"]
+    # right after the command: no warning, and the sampled covariance is the estimated one
+    mission = "Analyze MC (Sat) {Outputs = {r}}\n   r = Sat.RMAG\nEndAnalyze\n"
+    res = run_checked(check(parse_text(_variant(add=analyze, mission_add=mission), "od.mission")), tmp_path / "b",
+                      quiet=True)
+    assert not any("W603" in w for w in res["warnings"])
+    assert res["analyses"][0]["input"]["cov"] == res["estimation"][0]["covariance"]
