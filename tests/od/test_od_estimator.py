@@ -16,7 +16,7 @@ from missionseq.propagation import ForceModelSpec, IntegratorSpec, Propagator, P
 RE, F = 6378.1363, 0.0033527
 SITES = {"GDS": (35.4267, -116.8900, 1.0), "MAD": (40.4314, -4.2481, 0.83), "CAN": (-35.4014, 148.9817, 0.69)}
 T0 = 7.3e8  # estimation epoch (TDB s past J2000, early 2023): the END of the tracking arc
-X_TRUE = np.array([-12000.0, 21000.0, 6000.0, -3.1, -1.2, 1.9])  # km, km/s: a ~ 25,000 km, e ~ 0.2
+X_TRUE = np.array([-12000.0, 21000.0, 6000.0, -3.1, -1.2, 1.9])  # km, km/s: a = 23,000 km, e = 0.26
 
 
 @pytest.fixture(scope="module")
