@@ -39,7 +39,11 @@ def check_tracking_config(ck, value: A.Expr, what: str) -> bool:
         if name is None:
             bag.error("E104", f"{what}: a strand lists names", n.span, hint)
             ok = False
-        elif obj is None or obj.builtin:
+        elif obj is not None and obj.builtin:
+            bag.error("E108", f"{what}: a strand lists GroundStations and one Spacecraft, but '{name}' is a "
+                              f"built-in {obj.type_name}", n.span)
+            ok = False
+        elif obj is None:
             cands = [k for k, o in ck.objects.items() if o.type_name in ("GroundStation", "Spacecraft")]
             bag.error("E102", f"unknown name '{name}' in {what}", n.span, did_you_mean(name, cands))
             ok = False
@@ -64,9 +68,12 @@ def check_tracking_config(ck, value: A.Expr, what: str) -> bool:
         ok = False
     for t in types:
         kind = t.value if isinstance(t, A.String) else _name(t)
-        if kind not in S.MEASUREMENT_TYPES:
-            bag.error("E104", f"{what}: measurement type {kind or 'here'!r} is not modelled; choose one of "
-                              f"{', '.join(S.MEASUREMENT_TYPES)}", t.span, did_you_mean(kind or "", S.MEASUREMENT_TYPES))
+        if kind is None:
+            bag.error("E104", f"{what}: a measurement type is a quoted name such as 'Range'", t.span, hint)
+            ok = False
+        elif kind not in S.MEASUREMENT_TYPES:
+            bag.error("E104", f"{what}: measurement type {kind!r} is not modelled; choose one of "
+                              f"{', '.join(S.MEASUREMENT_TYPES)}", t.span, did_you_mean(kind, S.MEASUREMENT_TYPES))
             ok = False
     return ok
 

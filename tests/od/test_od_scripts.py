@@ -239,3 +239,15 @@ Create Variable r"""
                       quiet=True)
     assert not any("W603" in w for w in res["warnings"])
     assert res["analyses"][0]["input"]["cov"] == res["estimation"][0]["covariance"]
+
+
+@pytest.mark.parametrize("value, code", [
+    ("5", "E104"), ("{}", "E104"), ("{{}, 'Range'}", "E104"), ("{{MAD, Sat, MAD}}", "E104"),
+    ("{{MAD, Sat, MAD}, 5}", "E104"), ("{MAD, 'Range'}", "E104"), ("{{MAD, Sat.X, MAD}, 'Range'}", "E104"),
+    ("{{MAD, Sat, MAD, Sat}, 'Range'}", "E104"), ("{{Sat}, 'Range'}", "E104"), ("[1 2]", "E104"),
+    ("{{Earth, Sat}, 'Range'}", "E108"), ("{{MAD, Sat, MAD}, 'Rnge'}", "E104"),
+])
+def test_malformed_tracking_configs_are_positioned_errors(value, code):
+    text = _variant({"Data.AddTrackingConfig = {{MAD": f"Data.AddTrackingConfig = {value}"})
+    errs = _errors(text)
+    assert any(c == code and ln == _line(text, f"Data.AddTrackingConfig = {value}") for c, ln, _ in errs), errs
