@@ -548,6 +548,12 @@ class _Checker:
             case A.OtherCommand():
                 if s.keyword in PLOT_ONLY_COMMANDS:
                     self.bag.warn("W203", f"plot-only command '{s.keyword}' is ignored", s.span)
+                elif s.keyword in ("RunEstimator", "RunSimulator"):
+                    self.bag.error("E114", f"missionseq cannot execute the command '{s.keyword}' (it processes or "
+                                           "writes tracking data files)", s.span,
+                                   "RunCovarianceAnalysis <BatchEstimator> computes the formal covariance of "
+                                   "simulated tracking (set the estimator's InitialEpoch, FinalEpoch, "
+                                   "MeasurementTimeStep)")
                 else:
                     self.bag.error("E114", f"missionseq cannot execute the command '{s.keyword}'", s.span,
                                    did_you_mean(s.keyword, _COMMAND_NAMES))

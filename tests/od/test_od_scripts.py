@@ -251,3 +251,11 @@ def test_malformed_tracking_configs_are_positioned_errors(value, code):
     text = _variant({"Data.AddTrackingConfig = {{MAD": f"Data.AddTrackingConfig = {value}"})
     errs = _errors(text)
     assert any(c == code and ln == _line(text, f"Data.AddTrackingConfig = {value}") for c, ln, _ in errs), errs
+
+
+def test_run_estimator_points_to_run_covariance_analysis():
+    text = _variant({"RunCovarianceAnalysis": "RunEstimator BLS"})
+    with pytest.raises(ScriptError) as ei:
+        check(parse_text(text, "od.mission"))
+    d = next(d for d in ei.value.diagnostics if d.code == "E114")
+    assert d.span.line == _line(text, "RunEstimator") and "RunCovarianceAnalysis" in d.hint
