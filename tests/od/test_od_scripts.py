@@ -259,3 +259,20 @@ def test_run_estimator_points_to_run_covariance_analysis():
         check(parse_text(text, "od.mission"))
     d = next(d for d in ei.value.diagnostics if d.code == "E114")
     assert d.span.line == _line(text, "RunEstimator") and "RunCovarianceAnalysis" in d.hint
+
+
+def test_the_propagator_central_body_does_not_change_the_covariance(tmp_path):
+    """Tracking at lunar distance with Earth-, then Moon-centred integration of the same Earth-Moon-Sun
+    point-mass dynamics: the states and STMs are converted to the stations' Earth-centred frame, so the
+    covariances agree (measured whitened difference 7e-6). The Sun must be in both: without it the two
+    are different dynamics (the neglected solar tide is relative to a different origin; measured 0.056)."""
+    covs = {}
+    for central in ("Earth", "Luna"):
+        rep = {"Create Propagator Prop": f"Create ForceModel FM\nFM.CentralBody = {central}\n"
+                                         "FM.PointMasses = {Earth, Luna, Sun}\nCreate Propagator Prop\nProp.FM = FM",
+               "Sat.X": "Sat.X = 300000", "Sat.Y": "Sat.Y = 200000", "Sat.Z": "Sat.Z = 50000",
+               "Sat.VX": "Sat.VX = -0.5", "Sat.VY": "Sat.VY = 0.6", "Sat.VZ": "Sat.VZ = 0.1"}
+        res = run_checked(check(parse_text(_variant(rep), "od.mission")), tmp_path / central, quiet=True)
+        covs[central] = np.array(res["estimation"][0]["covariance"])
+    Li = np.linalg.inv(np.linalg.cholesky(covs["Earth"]))
+    assert np.max(np.abs(Li @ (covs["Luna"] - covs["Earth"]) @ Li.T)) < 1e-4
