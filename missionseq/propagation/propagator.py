@@ -125,6 +125,7 @@ class Propagator:
         a, b, e, c, order = tableau(spec.integrator.type)
         self._tab = (np.ascontiguousarray(a), b, e, c, order)
         self._err_ctrl = ERROR_CONTROL[fm.error_control]
+        self._models: dict = {}
         self._base_model = self.model(None, 1, np.ones((1, 2)))
 
     # ----------------------------------------------------------------------------------------
@@ -134,10 +135,31 @@ class Propagator:
         spacecraft) and SRP parameters ``srp`` (nsc, 2): Cr and area (m^2); ``sens_cols`` maps
         thruster keys to sensitivity columns (see :func:`missionseq.dynamics.forces.thrust_table`)."""
         fm = self.spec.force_model
-        thr = thrust_table(thrust, nsc, self._table_bodies, fm.central_body, sens_cols)
         if fm.srp is not None and srp is None:
             raise ValueError("the force model has SRP: give each spacecraft's (Cr, area_m2) as srp=")
-        return build_model(fm, self.table, thr, self.orientation, srp, nsc)
+        key = self._model_key(thrust, nsc, srp, sens_cols)
+        cached = self._models.get(key) if key is not None else None
+        if cached is not None:
+            return cached
+        thr = thrust_table(thrust, nsc, self._table_bodies, fm.central_body, sens_cols)
+        m = build_model(fm, self.table, thr, self.orientation, srp, nsc)
+        if key is not None and len(self._models) < 64:
+            # the tuple's work arrays are scratch of one integration call: runs of one process
+            # share a cached model safely (they integrate one at a time)
+            self._models[key] = m
+        return m
+
+    @staticmethod
+    def _model_key(thrust, nsc: int, srp, sens_cols):
+        """Cache key of a kernel model, or None when the inputs are not plainly hashable."""
+        if sens_cols is not None:
+            return None
+        try:
+            thr = None if thrust is None else tuple(None if t is None else tuple(t) for t in thrust)
+            hash(thr)
+        except TypeError:
+            return None
+        return (thr, nsc, None if srp is None else np.asarray(srp, dtype=float).tobytes())
 
     def body_states(self, body: str, t: np.ndarray) -> np.ndarray:
         """States (k, 6) of ``body`` relative to the central body at epochs ``t`` (k,)."""
