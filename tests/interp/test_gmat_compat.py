@@ -111,3 +111,11 @@ def test_a_misspelled_function_is_still_an_error():
     with pytest.raises(ScriptError) as exc:
         check(parse_text("Create Variable a\nBeginMissionSequence;\na = Sqr(16)\n", "f.mission"))
     assert [d.code for d in exc.value.diagnostics] == ["E112"]
+
+
+def test_gmat_drag_settings_load_with_a_warning():
+    text = ("Create ForceModel FM;\nFM.Drag.AtmosphereModel = None;\n"
+            "FM.Drag.HistoricWeatherSource = 'ConstantFluxAndGeoMag';\nFM.Drag.CSSISpaceWeatherFile = 'x.txt';\n"
+            "BeginMissionSequence;\n")
+    checked = check(parse_text(text, "drag.mission"))
+    assert [d.code for d in checked.warnings].count("W207") == 2
