@@ -19,7 +19,7 @@ def summary_table(
     names: Sequence[str] | None = None,
     scale: float = 1.0,
     unit: str = "",
-    digits: int = 2,
+    digits: int | None = 2,
     intervals: bool = True,
     title: str | None = None,
 ) -> str:
@@ -37,8 +37,9 @@ def summary_table(
         Multiply every sigma by this (e.g. ``1000`` for km/s -> m/s).
     unit : str
         Shown in the title line.
-    digits : int
-        Decimals.
+    digits : int or None
+        Decimals; None: enough for three significant digits of the smallest non-zero sigma
+        shown (at least 3, at most 12), so small dispersions do not print as 0.000.
     intervals : bool
         Add a line under each Monte Carlo row with its 95 % intervals (normal theory).
     title : str, optional
@@ -55,6 +56,10 @@ def summary_table(
     comps = list(range(m)) if components is None else list(components)
     cols = list(names) if names is not None else [f"u[{i}]" for i in comps]
     heads = ["Method"] + [f"d({c})" for c in cols] + ["|d|", "calls", "failed"]
+    if digits is None:
+        shown = [abs(float(r.sigma[i]) * scale) for _, r in items for i in comps]
+        shown = [v for v in shown if np.isfinite(v) and v > 0.0]
+        digits = 3 if not shown else int(min(12, max(3, 2 - np.floor(np.log10(min(shown))))))
     rows: list[list[str]] = []
     notes: list[str] = []
     for label, r in items:

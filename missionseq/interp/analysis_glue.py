@@ -460,7 +460,7 @@ def _tables(run_label: str, results: dict, items, sizes, names) -> str:
 
     parts = []
     for title, comps, cols, scale, unit in _groups(items, sizes, names):
-        parts.append(summary_table(results, components=comps, names=cols, scale=scale, unit=unit, digits=6 if scale == 1 else 3,
+        parts.append(summary_table(results, components=comps, names=cols, scale=scale, unit=unit, digits=6 if scale == 1 else None,
                                    title=f"Analyze {run_label}: {title}"))
     return "\n\n".join(parts) + "\n"
 

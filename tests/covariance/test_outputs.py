@@ -66,3 +66,15 @@ def test_progress_bar_text_and_tty_default():
     assert s2.getvalue().endswith("\n") and "100/100" in s2.getvalue()
     quiet = ProgressBar("MC", stream=s2, enabled=True, quiet=True)
     assert not quiet.enabled
+
+
+def test_summary_table_auto_digits_keep_small_dispersions_visible():
+    from missionseq.covariance import linear_covariance
+    from missionseq.covariance.tables import summary_table
+
+    # sigma of each output = 1e-5 * 0.1 km/s = 1e-3 m/s: three significant digits, not 0.000
+    r = linear_covariance(lambda x: 1e-5 * x[:3], np.zeros(6), np.eye(6) * 1e-2)
+    row = [ln for ln in summary_table({"LC": r}, scale=1e3, digits=None).splitlines() if ln.startswith("LC")][0]
+    assert row.split()[1:4] == ["0.00100"] * 3
+    row3 = [ln for ln in summary_table({"LC": r}, scale=1e3, digits=3).splitlines() if ln.startswith("LC")][0]
+    assert row3.split()[1] == "0.001"
