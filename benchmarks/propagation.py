@@ -142,6 +142,8 @@ ENGINE_SWEEP = [(integ, acc) for integ in ("PrinceDormand78", "PrinceDormand853"
 HEYOKA_SWEEP = (1e-15, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8)
 #: scipy's smallest accepted rtol (100 eps): the independent reference of every error
 REF_RTOL = 2.3e-14
+#: consecutive runs of one configuration per round of the sweep
+BLOCK = 10
 
 
 def sweep(repeat: int, as_json: bool) -> None:
@@ -149,8 +151,9 @@ def sweep(repeat: int, as_json: bool) -> None:
     engine/heyoka time ratio at equal accuracy: for each heyoka tolerance, the fastest engine
     configuration whose error is at most heyoka's (or the reference floor)."""
     ref = scipy_run(False, REF_RTOL)
-    # every configuration is timed once per round, rounds repeated: load from other jobs then
-    # falls on all configurations alike (medians over the rounds)
+    # every configuration is timed in every round (a warm block of BLOCK consecutive runs, its
+    # median), rounds repeated: load from other jobs falls on all configurations alike, and each
+    # is measured with warm caches as in a long propagation (medians over the rounds)
     runs = []
     table = None
     for integ, acc in ENGINE_SWEEP:
@@ -162,11 +165,14 @@ def sweep(repeat: int, as_json: bool) -> None:
         runs.append(({"method": "heyoka", "setting": tol}, lambda ta=ta: heyoka_run(ta, table)))
     finals = [fn() for _, fn in runs]  # warm-up (compilation excluded)
     times: list[list[float]] = [[] for _ in runs]
-    for _ in range(repeat):
+    for _ in range(max(1, repeat // BLOCK)):
         for i, (_, fn) in enumerate(runs):
-            t = time.perf_counter()
-            fn()
-            times[i].append(time.perf_counter() - t)
+            block = []
+            for _ in range(BLOCK):
+                t = time.perf_counter()
+                fn()
+                block.append(time.perf_counter() - t)
+            times[i].append(statistics.median(block))
     rows, hy_rows = [], []
     for (info, _), r, ts in zip(runs, finals, times):
         row = {**info, "time_s": statistics.median(ts), "err_m": float(np.linalg.norm(r - ref) * 1e3), "r": r}
