@@ -1,23 +1,329 @@
-% Initial guesses of the transfer planner (transfer.mission), written by
-% tools/lunar_design/write_design.py from results/refine4_a.json: the Python mirror of the planner
-% (4-segment SE-L1 burn, tools/lunar_design/refine4.py)
-% (tools/lunar_design/planner.py) left a match gap of 18857.906 km, 5.3749 m/s.
-% Days count from the deployment epoch; angles in radians (VNB axes about the Earth).
-Create Variable PreDur PreAz PreEl TS LDur LAz1 LEl1 LAz2 LEl2 LAz3 LEl3 LAz4 LEl4 ArrShift;
-Create Variable PreDur0 PreAz0 PreEl0 TS0 LDur0 LAz10 LEl10 LAz20 LEl20 LAz30 LEl30 LAz40 LEl40 ArrShift0;
-PreDur0 = 2.41904407315188;
-PreAz0 = -1.5464137627666;
-PreEl0 = -0.00349321745532045;
-TS0 = 48.11174014904;
-LDur0 = 40.2034510834308;
-LAz10 = 0.253490112257964;
-LEl10 = 0.225208836456481;
-LAz20 = -0.831476305230014;
-LEl20 = 0.270923144271739;
-LAz30 = 0.542902497740599;
-LEl30 = -0.288783270141268;
-LAz40 = -0.0935506460935723;
-LEl40 = -0.247106717102173;
-ArrShift0 = 9.02784772851694;
-Create Variable TM;
-TM = 103;          % match epoch, days from deployment (fixed)
+% Converged multiple-shooting design of the lunar CubeSat transfer (initial guesses of
+% transfer.mission), written by tools/lunar_design/write_transfer.py from
+% ms4_design.json (tools/lunar_design/ms4.py: homotopy from nlp_ms.py, damped Newton).
+% Python residuals: max node gap 1.290e-06 km, 3.664e-12 km/s.
+% Days count from the deployment epoch; PreAz/PreEl in radians (VNB about the Earth); the
+% long-burn directions AzNN/ElNN in radians in EarthMJ2000Eq axes, one pair per burn segment.
+Create Variable PreDur PreAz PreEl ArrShift TS1 TE1 TS2 TE2 Az02 El02 Az03 El03 Az04 El04 Az05 El05 Az06 El06 Az07 El07 Az08 El08 Az09 El09 Az10 El10 Az11 El11 Az12 El12 Az13 El13 Az14 El14 Az15 El15 Az16 El16 Az17 El17 Az18 El18 Az19 El19 Az20 El20 Az21 El21 Az22 El22 Az23 El23 Az24 El24 Az25 El25 Az26 El26 Az27 El27 Az28 El28 Az29 El29 Az30 El30 Az31 El31 Az39 El39 Az40 El40 Az41 El41 Az42 El42 Az43 El43 Az44 El44;
+Create Variable PreDur_0 PreAz_0 PreEl_0 ArrShift_0 TS1_0 TE1_0 TS2_0 TE2_0 Az02_0 El02_0 Az03_0 El03_0 Az04_0 El04_0 Az05_0 El05_0 Az06_0 El06_0 Az07_0 El07_0 Az08_0 El08_0 Az09_0 El09_0 Az10_0 El10_0 Az11_0 El11_0 Az12_0 El12_0 Az13_0 El13_0 Az14_0 El14_0 Az15_0 El15_0 Az16_0 El16_0 Az17_0 El17_0 Az18_0 El18_0 Az19_0 El19_0 Az20_0 El20_0 Az21_0 El21_0 Az22_0 El22_0 Az23_0 El23_0 Az24_0 El24_0 Az25_0 El25_0 Az26_0 El26_0 Az27_0 El27_0 Az28_0 El28_0 Az29_0 El29_0 Az30_0 El30_0 Az31_0 El31_0 Az39_0 El39_0 Az40_0 El40_0 Az41_0 El41_0 Az42_0 El42_0 Az43_0 El43_0 Az44_0 El44_0;
+PreDur_0 = 3.793916306656617;
+PreAz_0 = 1.211197052609845;
+PreEl_0 = 1.381736613527905;
+ArrShift_0 = 7.249450981677438;
+TS1_0 = 15.12122931503535;
+TE1_0 = 74.3047831824109;
+TS2_0 = 89.00100020975414;
+TE2_0 = 99.99219798329324;
+Az02_0 = 0.1620514798052704;
+El02_0 = -0.04398414133056523;
+Az03_0 = 0.1465705314705222;
+El03_0 = -0.06569730238764422;
+Az04_0 = 0.1627341763895389;
+El04_0 = -0.06648512015535712;
+Az05_0 = 0.2359480374631837;
+El05_0 = -0.01960859047279373;
+Az06_0 = 0.1882799860654541;
+El06_0 = -0.03319053841361062;
+Az07_0 = 0.2286298065280284;
+El07_0 = -0.03112439460809553;
+Az08_0 = 0.3034322444167918;
+El08_0 = -0.02618289237753507;
+Az09_0 = 0.3658700404333759;
+El09_0 = -0.009664001869094076;
+Az10_0 = 0.4958313941692828;
+El10_0 = 0.05513288052606463;
+Az11_0 = 0.6177901635229748;
+El11_0 = 0.09456228707429153;
+Az12_0 = 0.6460092508553883;
+El12_0 = 0.1042934694672835;
+Az13_0 = 0.6265601146927168;
+El13_0 = 0.09706624994661468;
+Az14_0 = 0.5501889007609865;
+El14_0 = 0.06856886498025895;
+Az15_0 = 0.4809959045567554;
+El15_0 = 0.06130364599531977;
+Az16_0 = 0.4843053879548404;
+El16_0 = 0.06792279030120459;
+Az17_0 = 0.5556791979410103;
+El17_0 = 0.09097543644560195;
+Az18_0 = 0.633841555026451;
+El18_0 = 0.13025189307602;
+Az19_0 = 0.7610251215418675;
+El19_0 = 0.1376475156983113;
+Az20_0 = 0.8401330184921475;
+El20_0 = 0.1124341912462304;
+Az21_0 = 0.8233701728988916;
+El21_0 = 0.1007989411278621;
+Az22_0 = 0.7723816376058993;
+El22_0 = 0.1129186401009186;
+Az23_0 = 0.7096264760528094;
+El23_0 = 0.1506378362472181;
+Az24_0 = 0.6790903844852509;
+El24_0 = 0.1828671280596672;
+Az25_0 = 0.750481950643285;
+El25_0 = 0.190726004380452;
+Az26_0 = 0.8668167385736901;
+El26_0 = 0.1858227117248285;
+Az27_0 = 0.9240907244687834;
+El27_0 = 0.1920211060052792;
+Az28_0 = 0.810696685671823;
+El28_0 = 0.2673804940048889;
+Az29_0 = 0.4835610539759446;
+El29_0 = 0.1265797394590766;
+Az30_0 = 0.6386157238865973;
+El30_0 = -0.06261039402841094;
+Az31_0 = 0.1063261237936892;
+El31_0 = 0.1682300426389254;
+Az39_0 = -0.3478986086926675;
+El39_0 = -0.2207742549022022;
+Az40_0 = -0.006226862366995945;
+El40_0 = -0.02673113202445946;
+Az41_0 = 0.4981585173469248;
+El41_0 = 0.3637767341829834;
+Az42_0 = 0.6878996834772789;
+El42_0 = -0.1955233346873306;
+Az43_0 = 2.951416393873875;
+El43_0 = 0.2460839513719813;
+Az44_0 = 3.132080306112261;
+El44_0 = 0.09325576224900439;
+% node epochs G (days from deployment), segment grid S, burn windows (segment ranges)
+% G = 9, 17, 23, 29, 35, 41, 47, 53, 59, 65, 71, 77, 83, 89, 95, 100, 102.5
+% windows: TS1..TE1 over segments 2-31 (days 15-75); TS2..TE2 over segments 39-44 (days 89-100)
+Create Spacecraft N00;
+N00.DateFormat = TDBModJulian;
+N00.Epoch = 29909.02163405941;   % day 9 (reset exactly in the sequence)
+N00.CoordinateSystem = EarthMJ2000Eq;
+N00.X = -392941.0012742416;
+N00.Y = -442936.2976123394;
+N00.Z = -202393.1518505356;
+N00.VX = 0.04533312149086281;
+N00.VY = -0.6790597366126113;
+N00.VZ = -0.3609293112705428;
+N00.DryMass = 13;
+N00.Tanks = {Xenon};
+N00.Thrusters = {EP_Inertial};
+Create Spacecraft N01;
+N01.DateFormat = TDBModJulian;
+N01.Epoch = 29917.02163405941;   % day 17 (reset exactly in the sequence)
+N01.CoordinateSystem = EarthMJ2000Eq;
+N01.X = -273792.1276454222;
+N01.Y = -778918.8602838136;
+N01.Z = -387681.8363186526;
+N01.VX = 0.2480829628175966;
+N01.VY = -0.3349415570427762;
+N01.VZ = -0.1933551970608607;
+N01.DryMass = 13;
+N01.Tanks = {Xenon};
+N01.Thrusters = {EP_Inertial};
+Create Spacecraft N02;
+N02.DateFormat = TDBModJulian;
+N02.Epoch = 29923.02163405941;   % day 23 (reset exactly in the sequence)
+N02.CoordinateSystem = EarthMJ2000Eq;
+N02.X = -127833.9976387007;
+N02.Y = -911892.3687496213;
+N02.Z = -467666.7304969976;
+N02.VX = 0.3095592814350276;
+N02.VY = -0.1865740615104476;
+N02.VZ = -0.1190944763967917;
+N02.DryMass = 13;
+N02.Tanks = {Xenon};
+N02.Thrusters = {EP_Inertial};
+Create Spacecraft N03;
+N03.DateFormat = TDBModJulian;
+N03.Epoch = 29929.02163405941;   % day 29 (reset exactly in the sequence)
+N03.CoordinateSystem = EarthMJ2000Eq;
+N03.X = 44052.1796945918;
+N03.Y = -977808.8082820176;
+N03.Z = -513602.4794328829;
+N03.VX = 0.3511137896039632;
+N03.VY = -0.06919726309251557;
+N03.VZ = -0.05903203011362302;
+N03.DryMass = 13;
+N03.Tanks = {Xenon};
+N03.Thrusters = {EP_Inertial};
+Create Spacecraft N04;
+N04.DateFormat = TDBModJulian;
+N04.Epoch = 29935.02163405941;   % day 35 (reset exactly in the sequence)
+N04.CoordinateSystem = EarthMJ2000Eq;
+N04.X = 232432.8248595583;
+N04.Y = -982451.5955082409;
+N04.Z = -528229.5596838251;
+N04.VX = 0.3697610905400394;
+N04.VY = 0.05423328032513158;
+N04.VZ = 0.004463085101410058;
+N04.DryMass = 13;
+N04.Tanks = {Xenon};
+N04.Thrusters = {EP_Inertial};
+Create Spacecraft N05;
+N05.DateFormat = TDBModJulian;
+N05.Epoch = 29941.02163405941;   % day 41 (reset exactly in the sequence)
+N05.CoordinateSystem = EarthMJ2000Eq;
+N05.X = 419346.8134455549;
+N05.Y = -920490.4925866638;
+N05.Z = -507892.2497372165;
+N05.VX = 0.3435776084109047;
+N05.VY = 0.1819056322741301;
+N05.VZ = 0.07312304812899144;
+N05.DryMass = 13;
+N05.Tanks = {Xenon};
+N05.Thrusters = {EP_Inertial};
+Create Spacecraft N06;
+N06.DateFormat = TDBModJulian;
+N06.Epoch = 29947.02163405941;   % day 47 (reset exactly in the sequence)
+N06.CoordinateSystem = EarthMJ2000Eq;
+N06.X = 582834.0692834855;
+N06.Y = -798852.3141983836;
+N06.Z = -454315.2951170933;
+N06.VX = 0.2829714599819217;
+N06.VY = 0.2843263904021147;
+N06.VZ = 0.1321999379324812;
+N06.DryMass = 13;
+N06.Tanks = {Xenon};
+N06.Thrusters = {EP_Inertial};
+Create Spacecraft N07;
+N07.DateFormat = TDBModJulian;
+N07.Epoch = 29953.02163405941;   % day 53 (reset exactly in the sequence)
+N07.CoordinateSystem = EarthMJ2000Eq;
+N07.X = 708171.1109566173;
+N07.Y = -626180.7741913497;
+N07.Z = -371121.8292066566;
+N07.VX = 0.1952050757227481;
+N07.VY = 0.3830950763758244;
+N07.VZ = 0.1887723095740502;
+N07.DryMass = 13;
+N07.Tanks = {Xenon};
+N07.Thrusters = {EP_Inertial};
+Create Spacecraft N08;
+N08.DateFormat = TDBModJulian;
+N08.Epoch = 29959.02163405941;   % day 59 (reset exactly in the sequence)
+N08.CoordinateSystem = EarthMJ2000Eq;
+N08.X = 778044.0701022084;
+N08.Y = -400552.8636438258;
+N08.Z = -257848.9765647576;
+N08.VX = 0.06417897119668313;
+N08.VY = 0.4879140148660476;
+N08.VZ = 0.2498100632754656;
+N08.DryMass = 13;
+N08.Tanks = {Xenon};
+N08.Thrusters = {EP_Inertial};
+Create Spacecraft N09;
+N09.DateFormat = TDBModJulian;
+N09.Epoch = 29965.02163405941;   % day 65 (reset exactly in the sequence)
+N09.CoordinateSystem = EarthMJ2000Eq;
+N09.X = 757282.1537343066;
+N09.Y = -121259.7109258959;
+N09.Z = -111104.4855641738;
+N09.VX = -0.1701532531628881;
+N09.VY = 0.5851387059270612;
+N09.VZ = 0.314787980504941;
+N09.DryMass = 13;
+N09.Tanks = {Xenon};
+N09.Thrusters = {EP_Inertial};
+Create Spacecraft N10;
+N10.DateFormat = TDBModJulian;
+N10.Epoch = 29971.02163405941;   % day 71 (reset exactly in the sequence)
+N10.CoordinateSystem = EarthMJ2000Eq;
+N10.X = 565785.7183509341;
+N10.Y = 186388.3751721482;
+N10.Z = 60394.06915134201;
+N10.VX = -0.6097056221501246;
+N10.VY = 0.556630031003904;
+N10.VZ = 0.3267558004095203;
+N10.DryMass = 13;
+N10.Tanks = {Xenon};
+N10.Thrusters = {EP_Inertial};
+Create Spacecraft N11;
+N11.DateFormat = TDBModJulian;
+N11.Epoch = 29977.02163405941;   % day 77 (reset exactly in the sequence)
+N11.CoordinateSystem = EarthMJ2000Eq;
+N11.X = 65148.24698117058;
+N11.Y = 356731.8079213681;
+N11.Z = 179723.9504677502;
+N11.VX = -1.451717868931238;
+N11.VY = -0.06806770239689876;
+N11.VZ = 0.0605128178155541;
+N11.DryMass = 13;
+N11.Tanks = {Xenon};
+N11.Thrusters = {EP_Inertial};
+Create Spacecraft N12;
+N12.DateFormat = TDBModJulian;
+N12.Epoch = 29983.02163405941;   % day 83 (reset exactly in the sequence)
+N12.CoordinateSystem = EarthMJ2000Eq;
+N12.X = -307870.845286739;
+N12.Y = 262099.1842228142;
+N12.Z = 155225.4855859265;
+N12.VX = -0.418648595916253;
+N12.VY = -0.6453558709617242;
+N12.VZ = -0.3117138915424765;
+N12.DryMass = 13;
+N12.Tanks = {Xenon};
+N12.Thrusters = {EP_Inertial};
+Create Spacecraft N13;
+N13.DateFormat = TDBModJulian;
+N13.Epoch = 29989.02163405941;   % day 89 (reset exactly in the sequence)
+N13.CoordinateSystem = EarthMJ2000Eq;
+N13.X = -198069.5681539199;
+N13.Y = -179065.1463060397;
+N13.Z = -82029.28284145547;
+N13.VX = 1.09268164952403;
+N13.VY = -0.705424603267004;
+N13.VZ = -0.4339909171610231;
+N13.DryMass = 13;
+N13.Tanks = {Xenon};
+N13.Thrusters = {EP_Inertial};
+Create Spacecraft N14;
+N14.DateFormat = TDBModJulian;
+N14.Epoch = 29995.02163405941;   % day 95 (reset exactly in the sequence)
+N14.CoordinateSystem = EarthMJ2000Eq;
+N14.X = 373380.3753465898;
+N14.Y = -67946.78144338794;
+N14.Z = -56952.32439929791;
+N14.VX = 0.5362971725851439;
+N14.VY = 0.7762126553508795;
+N14.VZ = 0.3783224506817318;
+N14.DryMass = 13;
+N14.Tanks = {Xenon};
+N14.Thrusters = {EP_Inertial};
+Create Spacecraft N15;
+N15.DateFormat = TDBModJulian;
+N15.Epoch = 30000.02163405941;   % day 100 (reset exactly in the sequence)
+N15.CoordinateSystem = EarthMJ2000Eq;
+N15.X = 388978.9939170885;
+N15.Y = 238497.8304017012;
+N15.Z = 102245.4558680817;
+N15.VX = -0.4179813220259761;
+N15.VY = 0.5205969823754529;
+N15.VZ = 0.296137067757842;
+N15.DryMass = 13;
+N15.Tanks = {Xenon};
+N15.Thrusters = {EP_Inertial};
+Create Spacecraft N16;
+N16.DateFormat = TDBModJulian;
+N16.Epoch = 30002.52163405941;   % day 102.5 (reset exactly in the sequence)
+N16.CoordinateSystem = EarthMJ2000Eq;
+N16.X = 250236.9255411014;
+N16.Y = 317489.3715590073;
+N16.Z = 151517.072615449;
+N16.VX = -0.8686675366953027;
+N16.VY = 0.2026727074042615;
+N16.VZ = 0.1558970933930288;
+N16.DryMass = 13;
+N16.Tanks = {Xenon};
+N16.Thrusters = {EP_Inertial};
+% DRO reference state: Earth-Moon CR3BP DRO crossing the Earth-Moon line 60,000 km from the
+% Moon on the Earth side (tools/lunar_design/dro.py), carried into EarthMJ2000Eq with the
+% instantaneous Earth-Moon rotating frame, at 27 Feb 2023 00:29:59.997 UTC; the arrival is this
+% epoch + ArrShift days of coasting along the DRO in the full model.
+Create Spacecraft DRO;
+DRO.DateFormat = TDBModJulian;
+DRO.Epoch = 30002.52163405941;
+DRO.CoordinateSystem = EarthMJ2000Eq;
+DRO.X = 233693.4735616826;
+DRO.Y = 325826.3827952892;
+DRO.Z = 156812.3488900424;
+DRO.VX = -0.7838409564101693;
+DRO.VY = 0.1848896041281468;
+DRO.VZ = 0.141902280364975;
+DRO.DryMass = 13;
+DRO.Tanks = {Xenon};
+DRO.Thrusters = {EP_Luna};

@@ -69,32 +69,78 @@ def _summary(path: Path) -> dict[str, list[str]]:
     return out
 
 
-def test_transfer_initial_guess_reproduces_the_design_tool_gap(tmp_path):
-    """RunInitialGuess of the planner: the script's match-point gap equals the gap the Python
-    mirror (tools/lunar_design/planner.py) reported for the same guesses (design.inc header)."""
-    text = (HERE / "transfer.mission").read_text().replace(
-        "{SolveMode = Solve,", "{SolveMode = RunInitialGuess,")
-    script = tmp_path / "transfer_rig.mission"
-    script.write_text(text)
-    for inc in ("resources.inc", "dro_arrival.inc", "design.inc"):
+def _run_transfer(tmp_path, design_text=None):
+    """Run transfer.mission (optionally with another design.inc) in a scratch copy."""
+    for inc in ("resources.inc", "design.inc"):
         (tmp_path / inc).write_text((HERE / inc).read_text())
-    results = missionseq.load(script).run(out=tmp_path / "out")
+    if design_text is not None:
+        (tmp_path / "design.inc").write_text(design_text)
+    (tmp_path / "transfer.mission").write_text((HERE / "transfer.mission").read_text())
+    return missionseq.load(tmp_path / "transfer.mission").run(out=tmp_path / "out")
+
+
+def _check_transfer(results, out):
     assert results["status"] == "completed"
-    header = (HERE / "design.inc").read_text().splitlines()[3]
-    gap_km = float(header.split("gap of ")[1].split(" km")[0])
+    solver = results["solvers"][0]
+    assert solver["converged"]
+    # continuity at every node within the script's own tolerances
+    goals = solver["goals"]
+    assert len(goals) >= 12
+    for name, g in goals.items():
+        assert abs(g["achieved"] - g["desired"]) <= g["tolerance"], name
     v = results["variables"]
-    assert np.sqrt(v["dX"] ** 2 + v["dY"] ** 2 + v["dZ"] ** 2) == pytest.approx(gap_km, rel=1e-6, abs=1e-3)
-    # burns converted as the paper does: dV = T dt / m with 1 mN and 14 kg
-    assert v["PreDV"] == pytest.approx(1e-3 * v["PreDur"] * 86400 / 14, rel=1e-12)
-    assert v["DRODV"] == pytest.approx(43.2, abs=0.05)            # the paper's 7-day DRO burn
+    # every burn converted as the paper does: dV = T dt / m with T = 1 mN, m = 14 kg
+    dv_per_day = 1e-3 * 86400 / 14
+    assert v["PreDV"] == pytest.approx(v["PreDur"] * dv_per_day, rel=1e-12)
+    n = 1
+    total = v["PreDV"] + v["DRODV"]
+    while f"L{n}DV" in v:
+        assert v[f"L{n}Dur"] == pytest.approx(v[f"TE{n}"] - v[f"TS{n}"], rel=1e-12)
+        assert v[f"L{n}DV"] == pytest.approx(v[f"L{n}Dur"] * dv_per_day, rel=1e-12)
+        total += v[f"L{n}DV"]
+        n += 1
+    assert n > 1
+    assert v["DRODV"] == pytest.approx(43.2, abs=0.05)              # the paper's 7-day DRO burn
+    assert v["TotalDV"] == pytest.approx(total, rel=1e-12)
+    # burns in sequence, full thrust, never two at once: pre-flyby from day 1, the long burns
+    # after it, the last one ending before the DRO insertion burn starts
+    assert 1.0 <= v["PreDur"] <= 4.0
+    assert v["TS1"] > 1 + v["PreDur"]
+    for k in range(1, n - 1):
+        assert v[f"TE{k}"] < v[f"TS{k + 1}"]
+    assert v[f"TE{n - 1}"] < v["ArrDay"] - v["DRODur"]
+    # the flyby: Artemis I's date, above the lunar surface
+    assert tuple(v["FlybyUTC"].split()[:3]) == ("21", "Nov", "2022")
+    assert v["FlybyAlt"] > 100.0
+    # the forward verification run from deployment with the solved burns meets the DRO state at
+    # the arrival epoch, and stays in the DRO for 90 days (the study's 52,000-94,000 km class)
+    assert v["ArrDR"] < 1.0 and v["ArrDV"] < 1e-5
+    assert 45_000 < v["RMin"] and v["RMax"] < 100_000
+    # Sun-Earth L1 class: the verification run goes out beyond a million km from the Earth
+    rows = np.array([[float(c) for c in r] for r in _rows(out / "verification_trajectory.txt")])
+    assert np.linalg.norm(rows[:, 1:4], axis=1).max() > 1.0e6
+
+
+def test_transfer_converges_and_reaches_the_dro(tmp_path):
+    results = _run_transfer(tmp_path)
+    _check_transfer(results, tmp_path / "out")
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="the match-point connection is not converged yet (see missions/lunar_cubesat/README.md)",
-                   strict=True)
-def test_transfer_connects_and_captures(tmp_path):
-    results = missionseq.load(HERE / "transfer.mission").run(out=tmp_path)
-    v = results["variables"]
-    assert results["solvers"][0]["converged"]
-    assert v["ArrDR"] < 1.0 and v["ArrDV"] < 1e-5
-    assert 45_000 < v["RMin"] and v["RMax"] < 100_000
+def test_transfer_corrector_recovers_from_a_perturbed_design(tmp_path):
+    """The script's own DifferentialCorrector re-solves the design: perturbed initial guesses
+    (a burn angle, a burn end, a node position and velocity) converge back."""
+    import re
+    text = (HERE / "design.inc").read_text()
+
+    def bump(name, d):
+        nonlocal text
+        m = re.search(r"^%s = ([-0-9.e+]+);" % re.escape(name), text, re.M)
+        text = text[:m.start(1)] + repr(float(m.group(1)) + d) + text[m.end(1):]
+    bump("PreAz_0", 1e-5)
+    bump("TE1_0", 0.01)
+    bump("N05.X", 10.0)
+    bump("N12.VY", 1e-6)
+    results = _run_transfer(tmp_path, text)
+    assert results["solvers"][0]["iterations"] > 1
+    _check_transfer(results, tmp_path / "out")

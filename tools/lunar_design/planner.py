@@ -63,3 +63,19 @@ def scaled_gap(pl: Planner, p: np.ndarray) -> np.ndarray:
     except (PropagationError, ValueError):
         return np.full(6, 1e4)
     return np.concatenate([g[:3] / R_S, g[3:] / V_S])
+
+
+def pre_leg(m: Model, pre: float, az: float, el: float, to_t: float) -> np.ndarray:
+    """Deployment -> coast 1 d -> pre-flyby burn (``pre`` days, VNB-Earth az/el) -> coast to TDB s ``to_t``."""
+    x = m.coast(T_DEP, X_DEP, T_DEP + DAY)
+    x = m.coast(T_DEP + DAY, x, T_DEP + (1 + pre) * DAY, m.thrust(unit(az, el), "VNB"))
+    return m.coast(T_DEP + (1 + pre) * DAY, x, to_t)
+
+
+def back_leg(m: Model, t_ref: float, x_ref, shift: float, to_t: float) -> np.ndarray:
+    """DRO reference state -> ``shift`` days along the DRO (the arrival) -> 7-day braking burn
+    integrated backward (VNB-Luna -V) -> coast to TDB s ``to_t``."""
+    ta = t_ref + shift * DAY
+    xa = m.coast(t_ref, np.asarray(x_ref, float), ta)
+    xb = m.coast(ta, xa, ta - DRO_DUR * DAY, m.thrust((-1, 0, 0), "VNB", "Luna"))
+    return m.coast(ta - DRO_DUR * DAY, xb, to_t)
