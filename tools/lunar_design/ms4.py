@@ -229,33 +229,6 @@ def init(nd, every, windows, m):
     return d
 
 
-if __name__ == "__main__":
-    m = Model()
-    if sys.argv[1] == "init":
-        wins = [tuple(int(c) for c in w.split(",")) for w in sys.argv[5:]]
-        d = init(json.load(open(sys.argv[2])), int(sys.argv[4]), wins, m)
-        M = MS4(d, m)
-        r, _ = M.residual(np.array(d["z"]))
-        print("nodes", M.n + 1, "controls", M.np, "init lam 0: max |r| %.3e" % np.abs(r).max())
-        json.dump(d, open(sys.argv[3], "w"))
-    else:
-        d = json.load(open(sys.argv[2]))
-        lams = [float(v) for v in sys.argv[4].split(",")]
-        z = np.array(d["z"])
-        M = MS4(d, m)
-        tic = time.time()
-        for lam in lams:
-            M.lam = lam
-            z, ok = M.newton(z, log=lambda s: print(s, flush=True))
-            p = z[:M.np]
-            print("lam %.3f converged %s  p[:8] %s  %.0f s" % (lam, ok, np.round(p[:8], 4).tolist(), time.time() - tic),
-                  flush=True)
-            d.update(z=z.tolist(), lam=lam, converged=ok)
-            json.dump(d, open(sys.argv[3] + ("" if ok else ".fail"), "w"))
-            if not ok:
-                break
-
-
 def rewindow(d, windows, m):
     """The same solution with new window segment ranges (directions of kept segments carried
     over, new segments take their neighbour's; TS/TE clipped into their new first/last segment)."""
@@ -285,3 +258,102 @@ def rebase_arrival(d, days, m):
     M = MS4(d, m)
     z = np.array(d["z"]); z[3] += days
     return dict(d, t_ref=float(t_new), x_ref=x_new.tolist(), z=z.tolist())
+
+
+def shorten(d, m, iters=60, step=0.2, log=print):
+    """Reduce the total thrust time PreDur + sum(TE_w - TS_w) along the solution manifold: each
+    iteration a projected-gradient step (the linearised continuity held) of about ``step`` days,
+    then the Newton correction; a window's first/last segment is dropped when TS/TE reach its end."""
+    z = np.array(d["z"])
+    for it in range(iters):
+        M = MS4(d, m); M.lam = 1.0
+        lo, hi = M.bounds()
+        nw = len(M.win)
+        gr = np.zeros(len(z)); gr[0] = 1.0
+        for w in range(nw):
+            gr[4 + 2 * w] = -1.0; gr[5 + 2 * w] = 1.0
+        r, J = M.residual(z, jac=True)
+        W = np.ones(len(z)); W[:M.np] = 0.2
+        free = np.ones(len(z), bool)
+        for _ in range(10):
+            Wf = W * free
+            JW = J * Wf[None, :]
+            gW = gr * Wf
+            # minimise g.dz subject to J dz = -r in the metric |dz/W|: dz = W(-a P gW) + min-norm part
+            A = JW @ JW.T + 1e-12 * np.eye(len(r))
+            Pg = gW - JW.T @ np.linalg.solve(A, JW @ gW)
+            nrm = np.abs(Pg[:M.np] * Wf[:M.np]).max() + 1e-30
+            dzn = -Wf * (JW.T @ np.linalg.solve(A, r))
+            dz = dzn - Wf * Pg * (step / nrm)
+            out = [j for j in range(M.np) if free[j] and (z[j] + dz[j] < lo[j] or z[j] + dz[j] > hi[j])]
+            if not out:
+                break
+            free[out] = False
+        z1 = z + dz
+        z1[:M.np] = np.clip(z1[:M.np], lo, hi)
+        z1, ok = M.newton(z1, log=lambda s: None)
+        if not ok:
+            step *= 0.5
+            log("  it %d: correction failed, step %.3f" % (it, step))
+            if step < 0.01:
+                break
+            continue
+        z = z1
+        d["z"] = z.tolist()
+        tot = z[0] + sum(z[5 + 2 * w] - z[4 + 2 * w] for w in range(nw))
+        log("it %d total thrust %.3f d (%.1f m/s)  p %s" % (it, tot, tot * 1e-3 * DAY / 14.0, np.round(z[:4 + 2 * nw], 3).tolist()))
+        # drop a window's end segment when its start/end reached the segment boundary
+        changed = False
+        wins = [list(w) for w in M.win]
+        for w in range(nw):
+            s0, s1 = wins[w]
+            if z[4 + 2 * w] >= hi[4 + 2 * w] - 0.15 and s1 > s0:
+                wins[w][0] += 1; changed = True
+            if z[5 + 2 * w] <= lo[5 + 2 * w] + 0.15 and wins[w][1] > wins[w][0]:
+                wins[w][1] -= 1; changed = True
+        if changed:
+            e = rewindow(d, wins, m)
+            Mn = MS4(e, m); Mn.lam = 1.0
+            ze, ok = Mn.newton(np.array(e["z"]), log=lambda s: None)
+            if ok:
+                e["z"] = ze.tolist(); d = e; z = ze
+                log("  windows now %s" % wins)
+            else:
+                log("  rewindow failed")
+                break
+    return d
+
+
+def _main():
+    m = Model()
+    if sys.argv[1] == "shorten":
+        d = shorten(json.load(open(sys.argv[2])), m, int(sys.argv[4]) if len(sys.argv) > 4 else 60,
+                    log=lambda s: print(s, flush=True))
+        json.dump(d, open(sys.argv[3], "w"))
+    elif sys.argv[1] == "init":
+        wins = [tuple(int(c) for c in w.split(",")) for w in sys.argv[5:]]
+        d = init(json.load(open(sys.argv[2])), int(sys.argv[4]), wins, m)
+        M = MS4(d, m)
+        r, _ = M.residual(np.array(d["z"]))
+        print("nodes", M.n + 1, "controls", M.np, "init lam 0: max |r| %.3e" % np.abs(r).max())
+        json.dump(d, open(sys.argv[3], "w"))
+    else:
+        d = json.load(open(sys.argv[2]))
+        lams = [float(v) for v in sys.argv[4].split(",")]
+        z = np.array(d["z"])
+        M = MS4(d, m)
+        tic = time.time()
+        for lam in lams:
+            M.lam = lam
+            z, ok = M.newton(z, log=lambda s: print(s, flush=True))
+            p = z[:M.np]
+            print("lam %.3f converged %s  p[:8] %s  %.0f s" % (lam, ok, np.round(p[:8], 4).tolist(), time.time() - tic),
+                  flush=True)
+            d.update(z=z.tolist(), lam=lam, converged=ok)
+            json.dump(d, open(sys.argv[3] + ("" if ok else ".fail"), "w"))
+            if not ok:
+                break
+
+
+if __name__ == "__main__":
+    _main()

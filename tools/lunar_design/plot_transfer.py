@@ -4,11 +4,11 @@ EarthMJ2000Eq trajectory reports are rotated here).
 Usage: python plot_transfer.py RUN_DIR OUT_DIR         (a transfer.mission run)
        python plot_transfer.py --dro RUN_DIR OUT_DIR   (a dro_backward.mission run: dro_90_days.png)
 
-Reads RUN_DIR/forward_trajectory.txt and RUN_DIR/backward_trajectory.txt (ReportFile rows:
-TDBModJulian, X, Y, Z, VX, VY, VZ in EarthMJ2000Eq) and writes
+Reads RUN_DIR/verification_trajectory.txt (ReportFile rows: TDBModJulian, X, Y, Z, VX, VY, VZ in
+EarthMJ2000Eq; the continuous forward run from deployment) and RUN_DIR/run.json, and writes
   transfer_sun_earth_rotating.png  (Earth-centred, x away from the Sun, z along the Earth's orbit normal)
   transfer_inertial.png            (EarthMJ2000Eq x-y)
-  moon_distance.png                (distance to the Moon vs time)
+  moon_distance.png                (distance to the Moon and the Earth vs time, burns shaded)
 """
 from __future__ import annotations
 import sys
@@ -47,54 +47,73 @@ def sun_earth_rotating(m: Model, t: np.ndarray, r: np.ndarray) -> np.ndarray:
     return out
 
 
+def phases(v: dict) -> list[tuple[str, float, float]]:
+    """(name, start day, end day) of the burns of a transfer.mission run (days from deployment)."""
+    out = [("pre-flyby burn", 1.0, 1.0 + v["PreDur"])]
+    k = 1
+    while f"TS{k}" in v:
+        out.append((f"burn {k + 1}" if k > 1 else "Sun-Earth L1 burn", v[f"TS{k}"], v[f"TE{k}"]))
+        k += 1
+    out.append(("DRO insertion", v["ArrDay"] - v["DRODur"], v["ArrDay"]))
+    return out
+
+
 def main(run_dir: str, out_dir: str) -> None:
+    """Plots of the verification run of transfer.mission (verification_trajectory.txt: deployment
+    -> solved burns -> DRO arrival -> 90 days in the DRO)."""
+    import json
     run, out = Path(run_dir), Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     m = Model()
-    legs = {}
-    for name in ("forward", "backward"):
-        p = run / f"{name}_trajectory.txt"
-        if p.exists():
-            t, s = read(p)
-            keep = (t > m.t_span[0]) & (t < m.t_span[1])
-            legs[name] = (t[keep], s[keep])
-    # the forward report continues past the match point (the verification run): split it there
-    import json
     v = json.loads((run / "run.json").read_text())["variables"]
-    t_match = (v["T0"] + v["TM"] - GMAT_MJD_J2000) * 86400.0
-    t, s = legs["forward"]
-    legs["forward"] = (t[t <= t_match + 1], s[t <= t_match + 1])
-    legs["forward, continued past the match point"] = (t[t > t_match], s[t > t_match])
-    fig, ax = plt.subplots(figsize=(7, 7))
-    for name, (t, s) in legs.items():
-        q = sun_earth_rotating(m, t, s[:, :3]) / 1e6
-        ax.plot(q[:, 0], q[:, 1], lw=1 if "continued" not in name else 0.5,
-                ls="-" if "continued" not in name else ":", label=f"{name}")
-        ax.plot(q[-1, 0], q[-1, 1], "o", ms=4)
-    tm = np.linspace(min(l[0][0] for l in legs.values()), max(l[0][-1] for l in legs.values()), 400)
+    t, s = read(run / "verification_trajectory.txt")
+    day = (t / 86400.0 + GMAT_MJD_J2000) - v["T0"]
+    ph = phases(v)
+    colors = ["tab:orange", "tab:red", "tab:purple", "tab:green", "tab:brown"]
+    q = sun_earth_rotating(m, t, s[:, :3]) / 1e6
+    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    arr = day <= v["ArrDay"]
+    ax.plot(q[arr, 0], q[arr, 1], color="tab:blue", lw=0.8, label="coast")
+    ax.plot(q[~arr, 0], q[~arr, 1], color="tab:cyan", lw=0.5, label="90 days in the DRO")
+    for (name, a, b), c in zip(ph, colors):
+        k = (day >= a) & (day <= b)
+        ax.plot(q[k, 0], q[k, 1], color=c, lw=2.2,
+                label=f"{name}: days {a:.1f}-{b:.1f} ({(b - a) * 1e-3 * 86400 / 14:.1f} m/s)")
+    fb = float(v["FlybyDay"])
+    kf = int(np.argmin(abs(day - fb)))
+    ax.plot(q[kf, 0], q[kf, 1], "k^", ms=6, label=f"lunar flyby {v['FlybyUTC'][:11]}, {v['FlybyAlt']:.0f} km")
+    tm = np.linspace(t[0], t[-1], 600)
     mq = sun_earth_rotating(m, tm, m.moon(tm)[:, :3]) / 1e6
     ax.plot(mq[:, 0], mq[:, 1], color="0.6", lw=0.6, label="Moon")
     ax.plot(0, 0, "bo", label="Earth")
-    ax.plot(-1.5, 0, "k+", ms=10, label="SE-L1 (~1.5e6 km)")
-    ax.annotate("to the Sun", xy=(-1.9, 0.05))
-    ax.set_xlabel("x (10^6 km, away from the Sun)")
-    ax.set_ylabel("y (10^6 km)")
+    ax.plot(-1.49, 0, "k+", ms=10, label="Sun-Earth L1 (1.49e6 km)")
+    ax.annotate("to the Sun", xy=(-1.75, 0.06))
+    ax.set_xlabel("x (10^6 km; the Sun is at -x)")
+    ax.set_ylabel("y (10^6 km, along the Earth's motion)")
     ax.set_aspect("equal")
-    ax.legend(fontsize=8)
-    ax.set_title("Lunar CubeSat transfer, Sun-Earth rotating frame (Earth-centred)")
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title("Lunar CubeSat transfer (verification run), Sun-Earth rotating frame, Earth-centred")
     fig.savefig(out / "transfer_sun_earth_rotating.png", dpi=120, bbox_inches="tight")
     fig, ax = plt.subplots(figsize=(7, 7))
-    for name, (t, s) in legs.items():
-        ax.plot(s[:, 0] / 1e6, s[:, 1] / 1e6, lw=1, ls="-" if "continued" not in name else ":", label=name)
-    ax.set_aspect("equal"); ax.legend(); ax.set_xlabel("X (10^6 km)"); ax.set_ylabel("Y (10^6 km)")
+    ax.plot(s[:, 0] / 1e6, s[:, 1] / 1e6, lw=0.8)
+    for (name, a, b), c in zip(ph, colors):
+        k = (day >= a) & (day <= b)
+        ax.plot(s[k, 0] / 1e6, s[k, 1] / 1e6, color=c, lw=2, label=name)
+    ax.set_aspect("equal"); ax.legend(fontsize=8); ax.set_xlabel("X (10^6 km)"); ax.set_ylabel("Y (10^6 km)")
     ax.set_title("EarthMJ2000Eq")
     fig.savefig(out / "transfer_inertial.png", dpi=120, bbox_inches="tight")
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for name, (t, s) in legs.items():
-        d = np.linalg.norm(s[:, :3] - m.moon(t)[:, :3], axis=1)
-        ax.semilogy((t - legs["forward"][0][0]) / 86400, d, lw=1, ls="-" if "continued" not in name else ":",
-                    label=name)
-    ax.set_xlabel("days from deployment"); ax.set_ylabel("distance to the Moon (km)"); ax.legend()
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    dm = np.linalg.norm(s[:, :3] - m.moon(t)[:, :3], axis=1)
+    de = np.linalg.norm(s[:, :3], axis=1)
+    ax.semilogy(day, dm, lw=1, label="distance to the Moon")
+    ax.semilogy(day, de, lw=1, color="0.4", ls="--", label="distance to the Earth")
+    for (name, a, b), c in zip(ph, colors):
+        ax.axvspan(a, b, color=c, alpha=0.25, label=name)
+    ax.axvline(v["ArrDay"], color="k", lw=0.6)
+    ax.set_xlabel("days from deployment (16 Nov 2022 12:30 UTC)"); ax.set_ylabel("km")
+    ax.set_title(f"Verification run: DRO arrival day {v['ArrDay']:.2f}, then "
+                 f"{v['RMin']:,.0f}-{v['RMax']:,.0f} km from the Moon for 90 days")
+    ax.legend(fontsize=7, ncol=2)
     fig.savefig(out / "moon_distance.png", dpi=120, bbox_inches="tight")
 
 
