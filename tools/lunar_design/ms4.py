@@ -11,7 +11,11 @@ Homotopy lam: 0 = the throttled solution (thrust u0_j on every segment, nlp_ms),
 in the windows, nothing elsewhere.
 
 Usage: python ms4.py init NLP.json OUT.json NODE_EVERY W1A,W1B [W2A,W2B]  (window = nlp arc range)
-       python ms4.py solve IN.json OUT.json LAMS
+       python ms4.py solve IN.json OUT.json LAMS           (homotopy steps, e.g. 0.05,0.1,...,1)
+       python ms4.py rewindow IN.json OUT.json A0,A1 [B0,B1] (new window segment ranges)
+       python ms4.py rebase IN.json OUT.json DAYS          (DRO reference state DAYS earlier)
+       python ms4.py arrival IN.json OUT.json ARRSHIFT     (continuation in the arrival shift)
+       python ms4.py shorten IN.json OUT.json [ITERS]      (reduce the total thrust time)
 """
 from __future__ import annotations
 import json, sys, time
@@ -324,9 +328,42 @@ def shorten(d, m, iters=60, step=0.2, log=print):
     return d
 
 
+def arrival_continuation(d, m, target, step=0.25, log=print):
+    """Raise ArrShift to ``target`` in steps (each re-converged with ArrShift held), then free."""
+    z = np.array(d["z"])
+    for a in list(np.arange(z[3] + step, target, step)) + [target]:
+        d["arr_fix"] = float(a)
+        M = MS4(d, m); M.lam = 1.0
+        z[3] = a
+        z, ok = M.newton(z, log=lambda s: None)
+        log("ArrShift %.2f converged %s  p %s" % (a, ok, np.round(z[:8], 4).tolist()))
+        if not ok:
+            break
+        d["z"] = z.tolist()
+    d.pop("arr_fix", None)
+    M = MS4(d, m); M.lam = 1.0
+    z, ok = M.newton(np.array(d["z"]), log=lambda s: None)
+    d.update(z=z.tolist(), converged=ok)
+    return d
+
+
 def _main():
     m = Model()
-    if sys.argv[1] == "shorten":
+    if sys.argv[1] == "rewindow":          # IN OUT A0,A1 [B0,B1]: new window segment ranges, Newton
+        wins = [tuple(int(c) for c in w.split(",")) for w in sys.argv[4:]]
+        e = rewindow(json.load(open(sys.argv[2])), wins, m)
+        M = MS4(e, m); M.lam = 1.0
+        lo, hi = M.bounds(); z = np.array(e["z"]); z[:M.np] = np.clip(z[:M.np], lo, hi)
+        z, ok = M.newton(z)
+        e.update(z=z.tolist(), converged=ok)
+        json.dump(e, open(sys.argv[3], "w"))
+    elif sys.argv[1] == "rebase":          # IN OUT DAYS: DRO reference state DAYS earlier
+        e = rebase_arrival(json.load(open(sys.argv[2])), float(sys.argv[4]), m)
+        json.dump(e, open(sys.argv[3], "w"))
+    elif sys.argv[1] == "arrival":         # IN OUT TARGET: ArrShift continuation
+        e = arrival_continuation(json.load(open(sys.argv[2])), m, float(sys.argv[4]), log=lambda s: print(s, flush=True))
+        json.dump(e, open(sys.argv[3], "w"))
+    elif sys.argv[1] == "shorten":
         d = shorten(json.load(open(sys.argv[2])), m, int(sys.argv[4]) if len(sys.argv) > 4 else 60,
                     log=lambda s: print(s, flush=True))
         json.dump(d, open(sys.argv[3], "w"))

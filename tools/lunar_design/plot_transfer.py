@@ -91,7 +91,7 @@ def main(run_dir: str, out_dir: str) -> None:
     ax.set_xlabel("x (10^6 km; the Sun is at -x)")
     ax.set_ylabel("y (10^6 km, along the Earth's motion)")
     ax.set_aspect("equal")
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     ax.set_title("Lunar CubeSat transfer (verification run), Sun-Earth rotating frame, Earth-centred")
     fig.savefig(out / "transfer_sun_earth_rotating.png", dpi=120, bbox_inches="tight")
     fig, ax = plt.subplots(figsize=(7, 7))
