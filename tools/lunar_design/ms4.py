@@ -15,7 +15,8 @@ Usage: python ms4.py init NLP.json OUT.json NODE_EVERY W1A,W1B [W2A,W2B]  (windo
        python ms4.py rewindow IN.json OUT.json A0,A1 [B0,B1] (new window segment ranges)
        python ms4.py rebase IN.json OUT.json DAYS          (DRO reference state DAYS earlier)
        python ms4.py arrival IN.json OUT.json ARRSHIFT     (continuation in the arrival shift)
-       python ms4.py shorten IN.json OUT.json [ITERS]      (reduce the total thrust time)
+       python ms4.py dropnode IN.json OUT.json             (remove the last node)
+       python ms4.py shorten IN.json OUT.json [ITERS] [W1,W2] (reduce the (weighted) total thrust time)
 """
 from __future__ import annotations
 import json, sys, time
@@ -274,8 +275,9 @@ def shorten(d, m, iters=60, step=0.2, log=print):
         lo, hi = M.bounds()
         nw = len(M.win)
         gr = np.zeros(len(z)); gr[0] = 1.0
+        ww = d.get("window_weights", [1.0] * nw)
         for w in range(nw):
-            gr[4 + 2 * w] = -1.0; gr[5 + 2 * w] = 1.0
+            gr[4 + 2 * w] = -ww[w]; gr[5 + 2 * w] = ww[w]
         r, J = M.residual(z, jac=True)
         W = np.ones(len(z)); W[:M.np] = 0.2
         free = np.ones(len(z), bool)
@@ -328,6 +330,15 @@ def shorten(d, m, iters=60, step=0.2, log=print):
     return d
 
 
+def drop_last_node(d):
+    """The same solution without its last node (the backward leg meets the one before)."""
+    M = MS4(d, Model.__new__(Model))
+    p, X = M.split(np.array(d["z"]))
+    e = dict(d, G=list(d["G"][:-1]))
+    e["z"] = list(p) + (X[:-1] / SC).ravel().tolist()
+    return e
+
+
 def arrival_continuation(d, m, target, step=0.25, log=print):
     """Raise ArrShift to ``target`` in steps (each re-converged with ArrShift held), then free."""
     z = np.array(d["z"])
@@ -363,8 +374,17 @@ def _main():
     elif sys.argv[1] == "arrival":         # IN OUT TARGET: ArrShift continuation
         e = arrival_continuation(json.load(open(sys.argv[2])), m, float(sys.argv[4]), log=lambda s: print(s, flush=True))
         json.dump(e, open(sys.argv[3], "w"))
+    elif sys.argv[1] == "dropnode":        # IN OUT: without the last node
+        e = drop_last_node(json.load(open(sys.argv[2])))
+        M = MS4(e, m); M.lam = 1.0
+        z, ok = M.newton(np.array(e["z"]))
+        e.update(z=z.tolist(), converged=ok)
+        json.dump(e, open(sys.argv[3], "w"))
     elif sys.argv[1] == "shorten":
-        d = shorten(json.load(open(sys.argv[2])), m, int(sys.argv[4]) if len(sys.argv) > 4 else 60,
+        d = json.load(open(sys.argv[2]))
+        if len(sys.argv) > 5:
+            d["window_weights"] = [float(c) for c in sys.argv[5].split(",")]
+        d = shorten(d, m, int(sys.argv[4]) if len(sys.argv) > 4 else 60,
                     log=lambda s: print(s, flush=True))
         json.dump(d, open(sys.argv[3], "w"))
     elif sys.argv[1] == "init":
