@@ -153,7 +153,9 @@ class NLP:
 
     def bounds(self):
         lb = np.full(self.nv, -1e20); ub = np.full(self.nv, 1e20)
-        lb[:4] = [1.0, -np.pi, -1.4, -20.0]; ub[:4] = [4.0, np.pi, 1.4, 60.0]
+        # the DRO insertion burn starts after the last node: arrival - 7 d >= g_n
+        a_min = self.g[-1] + DRO_DUR - (self.d["t_ref"] - T_DEP) / DAY
+        lb[:4] = [1.0, -np.pi, -1.4, a_min]; ub[:4] = [4.0, np.pi, 1.4, 60.0]
         lb[4 + 6 * (self.n + 1):] = -1.0; ub[4 + 6 * (self.n + 1):] = 1.0
         cl = np.zeros(self.nc); cu = np.zeros(self.nc)
         cl[6 * (self.n + 2):] = 0.0; cu[6 * (self.n + 2):] = self.d.get("umax", 1.0) ** 2
