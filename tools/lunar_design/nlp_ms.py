@@ -11,6 +11,8 @@ meeting X_0, the backward leg from the DRO (7-day braking burn) meeting X_n, |u_
 
 Usage: python nlp_ms.py CAND_JSON INDEX OUT.json [iters]   (CAND from scan_gramian)
        python nlp_ms.py --restart IN.json OUT.json [iters] [fuel]
+Environment: W0, W1 (burn window, days; first run), UMAX (thrust bound, mN), WT=A,B,W (thrust
+outside days A-B weighted W), PREW (weight of the pre-flyby duration in the energy objective).
 """
 from __future__ import annotations
 import json, sys, time
@@ -132,7 +134,7 @@ class NLP:
     def objective(self, v):
         U = self.unpack(v)[2]
         s = (U ** 2).sum(axis=1)
-        return float(np.sum(self.wts() * (np.sqrt(s + self.eps ** 2) if self.fuel else s))) + (v[0] if self.fuel else 0.0)
+        return float(np.sum(self.wts() * (np.sqrt(s + self.eps ** 2) if self.fuel else s))) + (v[0] if self.fuel else self.d.get("pre_weight", 0.0) * v[0])
 
     def gradient(self, v):
         U = self.unpack(v)[2]
@@ -140,7 +142,7 @@ class NLP:
         s = (U ** 2).sum(axis=1)
         w = self.wts()[:, None] * (U / np.sqrt(s + self.eps ** 2)[:, None] if self.fuel else 2 * U)
         gr[4 + 6 * (self.n + 1):] = w.ravel()
-        gr[0] = 1.0 if self.fuel else 0.0
+        gr[0] = 1.0 if self.fuel else self.d.get("pre_weight", 0.0)
         return gr
 
     def constraints(self, v):
@@ -229,6 +231,8 @@ if __name__ == "__main__":
         import os
         if "UMAX" in os.environ:
             d["umax"] = float(os.environ["UMAX"])
+        if "PREW" in os.environ:
+            d["pre_weight"] = float(os.environ["PREW"])
         if "WT" in os.environ:
             d["wt_in"] = [float(c) for c in os.environ["WT"].split(",")]
     else:
@@ -236,6 +240,8 @@ if __name__ == "__main__":
         import os
         env = lambda k: float(os.environ[k]) if k in os.environ else None  # noqa: E731
         d, v0 = initial(cands[int(sys.argv[2])], m, w0=env("W0"), w1=env("W1"), umax=env("UMAX") or 1.0)
+        if "PREW" in os.environ:
+            d["pre_weight"] = float(os.environ["PREW"])
         out = sys.argv[3]
         iters = int(sys.argv[4]) if len(sys.argv) > 4 else 200
     P = NLP(d, m)
