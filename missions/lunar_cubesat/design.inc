@@ -1,23 +1,306 @@
-% Initial guesses of the transfer planner (transfer.mission), written by
-% tools/lunar_design/write_design.py from results/refine4_a.json: the Python mirror of the planner
-% (4-segment SE-L1 burn, tools/lunar_design/refine4.py)
-% (tools/lunar_design/planner.py) left a match gap of 18857.906 km, 5.3749 m/s.
-% Days count from the deployment epoch; angles in radians (VNB axes about the Earth).
-Create Variable PreDur PreAz PreEl TS LDur LAz1 LEl1 LAz2 LEl2 LAz3 LEl3 LAz4 LEl4 ArrShift;
-Create Variable PreDur0 PreAz0 PreEl0 TS0 LDur0 LAz10 LEl10 LAz20 LEl20 LAz30 LEl30 LAz40 LEl40 ArrShift0;
-PreDur0 = 2.41904407315188;
-PreAz0 = -1.5464137627666;
-PreEl0 = -0.00349321745532045;
-TS0 = 48.11174014904;
-LDur0 = 40.2034510834308;
-LAz10 = 0.253490112257964;
-LEl10 = 0.225208836456481;
-LAz20 = -0.831476305230014;
-LEl20 = 0.270923144271739;
-LAz30 = 0.542902497740599;
-LEl30 = -0.288783270141268;
-LAz40 = -0.0935506460935723;
-LEl40 = -0.247106717102173;
-ArrShift0 = 9.02784772851694;
-Create Variable TM;
-TM = 103;          % match epoch, days from deployment (fixed)
+% Converged multiple-shooting design of the lunar CubeSat transfer (initial guesses of
+% transfer.mission), written by tools/lunar_design/write_transfer.py from
+% ms4_design.json (tools/lunar_design/ms4.py: homotopy from nlp_ms.py, damped Newton).
+% Python residuals: max node gap 4.382e-05 km, 1.296e-10 km/s.
+% Days count from the deployment epoch; PreAz/PreEl in radians (VNB about the Earth); the
+% long-burn directions AzNN/ElNN in radians in EarthMJ2000Eq axes, one pair per burn segment.
+Create Variable PreDur PreAz PreEl ArrShift TS1 TE1 TS2 TE2 Az04 El04 Az05 El05 Az06 El06 Az07 El07 Az08 El08 Az09 El09 Az10 El10 Az11 El11 Az12 El12 Az13 El13 Az14 El14 Az15 El15 Az16 El16 Az17 El17 Az18 El18 Az19 El19 Az20 El20 Az21 El21 Az22 El22 Az23 El23 Az24 El24 Az25 El25 Az26 El26 Az27 El27 Az28 El28 Az29 El29 Az30 El30 Az40 El40 Az41 El41 Az42 El42 Az43 El43;
+Create Variable PreDur_0 PreAz_0 PreEl_0 ArrShift_0 TS1_0 TE1_0 TS2_0 TE2_0 Az04_0 El04_0 Az05_0 El05_0 Az06_0 El06_0 Az07_0 El07_0 Az08_0 El08_0 Az09_0 El09_0 Az10_0 El10_0 Az11_0 El11_0 Az12_0 El12_0 Az13_0 El13_0 Az14_0 El14_0 Az15_0 El15_0 Az16_0 El16_0 Az17_0 El17_0 Az18_0 El18_0 Az19_0 El19_0 Az20_0 El20_0 Az21_0 El21_0 Az22_0 El22_0 Az23_0 El23_0 Az24_0 El24_0 Az25_0 El25_0 Az26_0 El26_0 Az27_0 El27_0 Az28_0 El28_0 Az29_0 El29_0 Az30_0 El30_0 Az40_0 El40_0 Az41_0 El41_0 Az42_0 El42_0 Az43_0 El43_0;
+PreDur_0 = 2.982052912965164;
+PreAz_0 = 0.5516737045169783;
+PreEl_0 = 1.422947759848917;
+ArrShift_0 = 4.500000229975631;
+TS1_0 = 19.47957131222062;
+TE1_0 = 71.33727687936759;
+TS2_0 = 92.22478354842009;
+TE2_0 = 97.79579843522319;
+Az04_0 = 0.1942340395460538;
+El04_0 = -0.116986364749378;
+Az05_0 = 0.2103953476828404;
+El05_0 = -0.1027507314665417;
+Az06_0 = 0.2306505088586155;
+El06_0 = -0.08699897953850108;
+Az07_0 = 0.2528925894975855;
+El07_0 = -0.07120665843520463;
+Az08_0 = 0.2766679654878463;
+El08_0 = -0.05528198183600937;
+Az09_0 = 0.3015552268786659;
+El09_0 = -0.03939504186628157;
+Az10_0 = 0.3279269324077438;
+El10_0 = -0.02298116840465829;
+Az11_0 = 0.3555367849215525;
+El11_0 = -0.006214643296734873;
+Az12_0 = 0.3834757539548436;
+El12_0 = 0.01009756620124439;
+Az13_0 = 0.4137809110862644;
+El13_0 = 0.02775366833086108;
+Az14_0 = 0.4464129822056998;
+El14_0 = 0.04668112591963483;
+Az15_0 = 0.4827045052748478;
+El15_0 = 0.0663312471452329;
+Az16_0 = 0.5262488156955448;
+El16_0 = 0.0866781262768944;
+Az17_0 = 0.5259504296818891;
+El17_0 = 0.08795137440513734;
+Az18_0 = 0.5931822550191702;
+El18_0 = 0.1925771862518456;
+Az19_0 = 0.6202005444456135;
+El19_0 = 0.1077137575553818;
+Az20_0 = 0.6694750465909;
+El20_0 = 0.1418712510974626;
+Az21_0 = 0.7126177925050834;
+El21_0 = 0.1882717350400895;
+Az22_0 = 0.7622456473708048;
+El22_0 = 0.2094963051456774;
+Az23_0 = 0.8143573815131191;
+El23_0 = 0.232600638299193;
+Az24_0 = 0.8691091377716962;
+El24_0 = 0.2580337581493274;
+Az25_0 = 0.9285393598868527;
+El25_0 = 0.2824783810538781;
+Az26_0 = 0.9911075737272049;
+El26_0 = 0.3084874486978593;
+Az27_0 = 1.054889920063454;
+El27_0 = 0.3356479376017143;
+Az28_0 = 1.11375632326945;
+El28_0 = 0.3642284990391061;
+Az29_0 = 1.148972286032233;
+El29_0 = 0.3943414189689068;
+Az30_0 = 1.143380118316356;
+El30_0 = 0.4149352496685561;
+Az40_0 = 0.2397593912595346;
+El40_0 = 0.1242629946673081;
+Az41_0 = 0.6018278907834819;
+El41_0 = 0.4577132201998939;
+Az42_0 = 1.317472026552261;
+El42_0 = 0.4278079168247853;
+Az43_0 = 1.76873368517525;
+El43_0 = 0.5410116412444326;
+% node epochs G (days from deployment), segment grid S, burn windows (segment ranges)
+% G = 9, 17, 23, 29, 35, 41, 47, 53, 59, 65, 71, 77, 83, 89, 95, 100
+% windows: TS1..TE1 over segments 4-30 (days 19-73); TS2..TE2 over segments 40-43 (days 91-99)
+Create Spacecraft N00;
+N00.DateFormat = TDBModJulian;
+N00.Epoch = 29909.02163405941;   % day 9 (reset exactly in the sequence)
+N00.CoordinateSystem = EarthMJ2000Eq;
+N00.X = -391421.6222975989;
+N00.Y = -444454.1794992232;
+N00.Z = -200309.939489705;
+N00.VX = 0.04891574504179765;
+N00.VY = -0.6826238263843432;
+N00.VZ = -0.3555490361115639;
+N00.DryMass = 13;
+N00.Tanks = {Xenon};
+N00.Thrusters = {EP_Inertial};
+Create Spacecraft N01;
+N01.DateFormat = TDBModJulian;
+N01.Epoch = 29917.02163405941;   % day 17 (reset exactly in the sequence)
+N01.CoordinateSystem = EarthMJ2000Eq;
+N01.X = -271041.2561424536;
+N01.Y = -782138.1966830849;
+N01.Z = -382477.068559917;
+N01.VX = 0.2392283909207689;
+N01.VY = -0.3379790421720288;
+N01.VZ = -0.1892949465371905;
+N01.DryMass = 13;
+N01.Tanks = {Xenon};
+N01.Thrusters = {EP_Inertial};
+Create Spacecraft N02;
+N02.DateFormat = TDBModJulian;
+N02.Epoch = 29923.02163405941;   % day 23 (reset exactly in the sequence)
+N02.CoordinateSystem = EarthMJ2000Eq;
+N02.X = -135938.5840297444;
+N02.Y = -917451.2005938226;
+N02.Z = -460604.9925536482;
+N02.VX = 0.2857774735663227;
+N02.VY = -0.1917126101980674;
+N02.VZ = -0.1174519318077936;
+N02.DryMass = 13;
+N02.Tanks = {Xenon};
+N02.Thrusters = {EP_Inertial};
+Create Spacecraft N03;
+N03.DateFormat = TDBModJulian;
+N03.Epoch = 29929.02163405941;   % day 29 (reset exactly in the sequence)
+N03.CoordinateSystem = EarthMJ2000Eq;
+N03.X = 24098.87178740873;
+N03.Y = -985910.4060336428;
+N03.Z = -506730.1159313708;
+N03.VX = 0.3296772360566672;
+N03.VY = -0.07440034222908844;
+N03.VZ = -0.0611694074746713;
+N03.DryMass = 13;
+N03.Tanks = {Xenon};
+N03.Thrusters = {EP_Inertial};
+Create Spacecraft N04;
+N04.DateFormat = TDBModJulian;
+N04.Epoch = 29935.02163405941;   % day 35 (reset exactly in the sequence)
+N04.CoordinateSystem = EarthMJ2000Eq;
+N04.X = 202874.9399379834;
+N04.Y = -994331.7866990886;
+N04.Z = -523473.1648289463;
+N04.VX = 0.3552671161559225;
+N04.VY = 0.04363788117352491;
+N04.VZ = -0.002039693751191353;
+N04.DryMass = 13;
+N04.Tanks = {Xenon};
+N04.Thrusters = {EP_Inertial};
+Create Spacecraft N05;
+N05.DateFormat = TDBModJulian;
+N05.Epoch = 29941.02163405941;   % day 41 (reset exactly in the sequence)
+N05.CoordinateSystem = EarthMJ2000Eq;
+N05.X = 384817.9100618846;
+N05.Y = -939544.3243838401;
+N05.Z = -507601.0768636668;
+N05.VX = 0.3384373107346219;
+N05.VY = 0.1660067585722471;
+N05.VZ = 0.06304929123087324;
+N05.DryMass = 13;
+N05.Tanks = {Xenon};
+N05.Thrusters = {EP_Inertial};
+Create Spacecraft N06;
+N06.DateFormat = TDBModJulian;
+N06.Epoch = 29947.02163405941;   % day 47 (reset exactly in the sequence)
+N06.CoordinateSystem = EarthMJ2000Eq;
+N06.X = 547345.5409801982;
+N06.Y = -825686.1374426724;
+N06.Z = -459395.996312156;
+N06.VX = 0.2847640337487249;
+N06.VY = 0.2702114008383151;
+N06.VZ = 0.1216112627803099;
+N06.DryMass = 13;
+N06.Tanks = {Xenon};
+N06.Thrusters = {EP_Inertial};
+Create Spacecraft N07;
+N07.DateFormat = TDBModJulian;
+N07.Epoch = 29953.02163405941;   % day 53 (reset exactly in the sequence)
+N07.CoordinateSystem = EarthMJ2000Eq;
+N07.X = 676202.7022495681;
+N07.Y = -660207.4999707865;
+N07.Z = -381417.4232150534;
+N07.VX = 0.2080071137226601;
+N07.VY = 0.3691331823806848;
+N07.VZ = 0.1791784244847435;
+N07.DryMass = 13;
+N07.Tanks = {Xenon};
+N07.Thrusters = {EP_Inertial};
+Create Spacecraft N08;
+N08.DateFormat = TDBModJulian;
+N08.Epoch = 29959.02163405941;   % day 59 (reset exactly in the sequence)
+N08.CoordinateSystem = EarthMJ2000Eq;
+N08.X = 755387.2608872982;
+N08.Y = -440758.2342933255;
+N08.Z = -271914.1046020437;
+N08.VX = 0.08623973313706822;
+N08.VY = 0.4799568485496882;
+N08.VZ = 0.2450905250865943;
+N08.DryMass = 13;
+N08.Tanks = {Xenon};
+N08.Thrusters = {EP_Inertial};
+Create Spacecraft N09;
+N09.DateFormat = TDBModJulian;
+N09.Epoch = 29965.02163405941;   % day 65 (reset exactly in the sequence)
+N09.CoordinateSystem = EarthMJ2000Eq;
+N09.X = 747114.4099352305;
+N09.Y = -161659.8640083312;
+N09.Z = -125876.9272461064;
+N09.VX = -0.1445454584128866;
+N09.VY = 0.593171973647897;
+N09.VZ = 0.3177733353398563;
+N09.DryMass = 13;
+N09.Tanks = {Xenon};
+N09.Thrusters = {EP_Inertial};
+Create Spacecraft N10;
+N10.DateFormat = TDBModJulian;
+N10.Epoch = 29971.02163405941;   % day 71 (reset exactly in the sequence)
+N10.CoordinateSystem = EarthMJ2000Eq;
+N10.X = 566308.8084504806;
+N10.Y = 156591.9163245015;
+N10.Z = 50447.29956807193;
+N10.VX = -0.6032382495984967;
+N10.VY = 0.5934665588318107;
+N10.VZ = 0.3436649207613425;
+N10.DryMass = 13;
+N10.Tanks = {Xenon};
+N10.Thrusters = {EP_Inertial};
+Create Spacecraft N11;
+N11.DateFormat = TDBModJulian;
+N11.Epoch = 29977.02163405941;   % day 77 (reset exactly in the sequence)
+N11.CoordinateSystem = EarthMJ2000Eq;
+N11.X = 37809.57864979491;
+N11.Y = 349597.1866931244;
+N11.Z = 179286.0571333605;
+N11.VX = -1.837263618515333;
+N11.VY = 0.1596661294944369;
+N11.VZ = 0.1580577771795466;
+N11.DryMass = 13;
+N11.Tanks = {Xenon};
+N11.Thrusters = {EP_Inertial};
+Create Spacecraft N12;
+N12.DateFormat = TDBModJulian;
+N12.Epoch = 29983.02163405941;   % day 83 (reset exactly in the sequence)
+N12.CoordinateSystem = EarthMJ2000Eq;
+N12.X = -313730.2544349735;
+N12.Y = 299550.5226817342;
+N12.Z = 173620.8273758702;
+N12.VX = -0.4688246284208608;
+N12.VY = -0.5519535704200809;
+N12.VZ = -0.2569981174178158;
+N12.DryMass = 13;
+N12.Tanks = {Xenon};
+N12.Thrusters = {EP_Inertial};
+Create Spacecraft N13;
+N13.DateFormat = TDBModJulian;
+N13.Epoch = 29989.02163405941;   % day 89 (reset exactly in the sequence)
+N13.CoordinateSystem = EarthMJ2000Eq;
+N13.X = -305369.0855678522;
+N13.Y = -103846.6543463452;
+N13.Z = -35864.70303663232;
+N13.VX = 0.7182462099667434;
+N13.VY = -0.8193740517006035;
+N13.VZ = -0.4678969977368682;
+N13.DryMass = 13;
+N13.Tanks = {Xenon};
+N13.Thrusters = {EP_Inertial};
+Create Spacecraft N14;
+N14.DateFormat = TDBModJulian;
+N14.Epoch = 29995.02163405941;   % day 95 (reset exactly in the sequence)
+N14.CoordinateSystem = EarthMJ2000Eq;
+N14.X = 303829.7636966362;
+N14.Y = -87743.39578920888;
+N14.Z = -63247.38314467725;
+N14.VX = 0.7575015229390648;
+N14.VY = 0.8523025381551663;
+N14.VZ = 0.4009579632188213;
+N14.DryMass = 13;
+N14.Tanks = {Xenon};
+N14.Thrusters = {EP_Inertial};
+Create Spacecraft N15;
+N15.DateFormat = TDBModJulian;
+N15.Epoch = 30000.02163405941;   % day 100 (reset exactly in the sequence)
+N15.CoordinateSystem = EarthMJ2000Eq;
+N15.X = 362401.9877930272;
+N15.Y = 250216.9951196906;
+N15.Z = 109854.5685757897;
+N15.VX = -0.3480978719508659;
+N15.VY = 0.5467409896813821;
+N15.VZ = 0.3060432171695894;
+N15.DryMass = 13;
+N15.Tanks = {Xenon};
+N15.Thrusters = {EP_Inertial};
+% DRO reference state: Earth-Moon CR3BP DRO crossing the Earth-Moon line 60,000 km from the
+% Moon on the Earth side (tools/lunar_design/dro.py), carried into EarthMJ2000Eq with the
+% instantaneous Earth-Moon rotating frame, at 27 Feb 2023 00:29:59.997 UTC; the arrival is this
+% epoch + ArrShift days of coasting along the DRO in the full model.
+Create Spacecraft DRO;
+DRO.DateFormat = TDBModJulian;
+DRO.Epoch = 30002.52163405941;
+DRO.CoordinateSystem = EarthMJ2000Eq;
+DRO.X = 233693.4735616826;
+DRO.Y = 325826.3827952892;
+DRO.Z = 156812.3488900424;
+DRO.VX = -0.7838409564101693;
+DRO.VY = 0.1848896041281468;
+DRO.VZ = 0.141902280364975;
+DRO.DryMass = 13;
+DRO.Tanks = {Xenon};
+DRO.Thrusters = {EP_Luna};
