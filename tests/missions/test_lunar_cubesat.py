@@ -69,10 +69,15 @@ def _summary(path: Path) -> dict[str, list[str]]:
     return out
 
 
+def _copy_includes(dst: Path) -> None:
+    """The include files of transfer.mission and od_study.mission (one planner for both)."""
+    for inc in ("resources.inc", "design.inc", "planner_resources.inc", "planner.inc"):
+        (dst / inc).write_text((HERE / inc).read_text())
+
+
 def _run_transfer(tmp_path, design_text=None):
     """Run transfer.mission (optionally with another design.inc) in a scratch copy."""
-    for inc in ("resources.inc", "design.inc"):
-        (tmp_path / inc).write_text((HERE / inc).read_text())
+    _copy_includes(tmp_path)
     if design_text is not None:
         (tmp_path / "design.inc").write_text(design_text)
     (tmp_path / "transfer.mission").write_text((HERE / "transfer.mission").read_text())
@@ -144,3 +149,91 @@ def test_transfer_corrector_recovers_from_a_perturbed_design(tmp_path):
     results = _run_transfer(tmp_path, text)
     assert results["solvers"][0]["iterations"] > 1
     _check_transfer(results, tmp_path / "out")
+
+
+# ---- the OD-requirement study (od_study.mission): UT, LC and MC through the same planner
+
+# the paper's printed P_xx (km, km/s, upper triangle) and its quoted 1-sigma
+_P_PRINTED_UPPER = [[0.4, .07, 0.6, 9e-6, 3e-6, 7e-6],
+                    [0, 0.2, -1, -3e-6, 7e-6, -1e-5],
+                    [0, 0, 20, 1e-4, -4e-5, 2e-4],
+                    [0, 0, 0, 6e-10, -1e-10, 9e-10],
+                    [0, 0, 0, 0, 2e-10, -3e-10],
+                    [0, 0, 0, 0, 0, 2e-9]]
+_SIGMA_QUOTED = [0.63, 0.49, 4.9, 25e-6, 15e-6, 47e-6]
+
+
+def _study_covariance() -> np.ndarray:
+    import re
+    text = (HERE / "od_study.mission").read_text()
+    m = re.search(r"^Sat\.OrbitErrorCovariance = \[(.*)\];", text, re.M)
+    return np.array([[float(x) for x in row.split()] for row in m.group(1).split(";")])
+
+
+def test_study_covariance_is_the_documented_repair_of_the_papers_matrix():
+    from missionseq.covariance import CovarianceError, repair_covariance, validate_covariance
+    U = np.array(_P_PRINTED_UPPER)
+    printed = np.triu(U) + np.triu(U, 1).T
+    with pytest.raises(CovarianceError):            # as printed it is not positive semi-definite
+        validate_covariance(printed, "P_xx")
+    fixed, _ = repair_covariance(printed, "correlation", sigma=_SIGMA_QUOTED, floor=1e-8)
+    used = _study_covariance()
+    np.testing.assert_allclose(used, fixed, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(np.sqrt(np.diag(used)), _SIGMA_QUOTED, rtol=1e-12)
+    assert np.linalg.eigvalsh(used).min() > 0
+    np.linalg.cholesky(used)                         # the sigma points and MC draws use its factor
+
+
+@pytest.mark.slow
+def test_od_study_ut_lc_mc_through_the_transfer_planner(tmp_path):
+    """The study with a reduced Monte Carlo: every point re-planned (or its failure counted), the
+    nominal re-plan from the planning epoch is the transfer's design, and UT and LC agree as the
+    paper's do (its Tables 2-3: within about 10 %) for this nearly linear re-plan."""
+    from missionseq.interp.analysis_glue import AnalysisOptions
+    from missionseq.interp.run import run_checked
+    from missionseq.lang.checker import check
+    from missionseq.lang.parser import parse_file
+    n_mc = 4
+    _copy_includes(tmp_path)
+    text = (HERE / "od_study.mission").read_text()
+    assert text.count("MC.Samples = ") == 1
+    import re
+    text = re.sub(r"^MC\.Samples = \d+;", f"MC.Samples = {n_mc};", text, flags=re.M)
+    (tmp_path / "od_study.mission").write_text(text)
+    res = run_checked(check(parse_file(tmp_path / "od_study.mission")), tmp_path / "out", quiet=True,
+                      progress=False, analysis=AnalysisOptions(executor="process", workers=2, plots=False))
+    assert res["status"] == "completed"
+    assert res["solvers"][0]["converged"]            # the nominal re-plan
+    by = {a["method"]: a for a in res["analyses"]}
+    ut, lc, mc = by["UnscentedTransform"], by["LinearCovariance"], by["MonteCarlo"]
+    # every point evaluated; UT and LC need all of them, MC counts its failures
+    assert ut["calls"] == 13 and ut["failed"] == 0 and ut["samples"] == 13
+    assert lc["calls"] == 7 and lc["failed"] == 0
+    assert mc["calls"] == n_mc and mc["samples"] + mc["failed"] == n_mc
+    assert len(mc["failures"]) == mc["failed"]
+    names = ut["outputs"]
+    nominal = dict(zip(names, ut["nominal"]))
+    for a in (lc, mc):
+        assert a["nominal"] == ut["nominal"]
+    # LC's mean is the nominal output; the UT centre point is the nominal state
+    np.testing.assert_array_equal(lc["mean"], lc["nominal"])
+    np.testing.assert_allclose(ut["input"]["mean"], lc["input"]["mean"], rtol=0, atol=0)
+    # the dV vectors have the magnitudes of the burns (T dt / m): one direction for the
+    # pre-flyby burn, a sum of 2-day segments in different directions for the long burn
+    pre = np.array([nominal[k] for k in ("PreDVV", "PreDVN", "PreDVB")])
+    assert np.linalg.norm(pre) == pytest.approx(nominal["PreDV"], rel=1e-12)
+    l1 = np.array([nominal[k] for k in ("L1DVX", "L1DVY", "L1DVZ")])
+    assert 0.5 * nominal["L1DV"] < np.linalg.norm(l1) <= nominal["L1DV"] * (1 + 1e-12)
+    # the nominal re-plan from the planning epoch is the transfer's converged design
+    (tmp_path / "transfer").mkdir()
+    tr = _run_transfer(tmp_path / "transfer")["variables"]
+    for k in ("PreDV", "L1DV", "L2DV", "TotalDV"):
+        assert nominal[k] == pytest.approx(tr[k], rel=1e-9), k
+    # UT (paper weights) and LC per burn: |dDV| = sqrt(trace) of the burn's 3x3 block
+    idx = {k: i for i, k in enumerate(names)}
+    for burn in (("PreDVV", "PreDVN", "PreDVB"), ("L1DVX", "L1DVY", "L1DVZ")):
+        j = [idx[k] for k in burn]
+        d_ut = np.sqrt(np.trace(np.array(ut["cov"])[np.ix_(j, j)]))
+        d_lc = np.sqrt(np.trace(np.array(lc["cov"])[np.ix_(j, j)]))
+        assert d_lc > 0 and np.isfinite(d_ut)
+        assert abs(d_ut - d_lc) <= 0.25 * d_lc, (burn, d_ut, d_lc)
