@@ -600,13 +600,7 @@ def _bplane(s, mu):
     incoming asymptote, T = S x Z / |S x Z| (Z the frame's third axis), R = S x T,
     B = b (sqrt(1 - 1/e^2) e_hat - (1/e) h_hat x e_hat), b = h^2 / (mu sqrt(e^2 - 1));
     NaN unless hyperbolic."""
-    r, v = s[:, :3], s[:, 3:]
-    rmag = np.linalg.norm(r, axis=1)
-    vmag = np.linalg.norm(v, axis=1)
-    evec = ((vmag**2 - mu / rmag)[:, None] * r - _dot(r, v)[:, None] * v) / mu
-    e = np.linalg.norm(evec, axis=1)
-    h = np.cross(r, v)
-    hmag = np.linalg.norm(h, axis=1)
+    _, _, _, _, h, hmag, evec, e, _ = _basic(s, mu)
     with np.errstate(invalid="ignore", divide="ignore"):
         ehat = evec / e[:, None]
         n = np.cross(h / hmag[:, None], ehat)
