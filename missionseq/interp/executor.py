@@ -86,7 +86,14 @@ class Executor:
 
     def execute(self, s) -> None:
         try:
-            self.handlers[type(s)](s)
+            tangent = self.ctx.tangent
+            if tangent is None:
+                self.handlers[type(s)](s)
+            else:  # a solver's tangent pass: the command's derivative rule around it
+                after = tangent.before(s)
+                self.handlers[type(s)](s)
+                if after is not None:
+                    after()
         except StopMission:
             raise
         except RunError as exc:
@@ -187,12 +194,15 @@ class Executor:
 
     # ---------------------------------------------------------------- control flow
     def _if(self, s: A.IfBlock) -> None:
+        if self.ctx.tangent is not None:
+            self.ctx.tangent.condition(s)
         self.run(s.body if self.compiler.cond(s.condition)(self.world) else s.orelse)
 
     def _while(self, s: A.WhileBlock) -> None:
         cond = self.compiler.cond(s.condition)
         n = 0
-        while cond(self.world):
+        tangent = self.ctx.tangent
+        while (tangent is None or tangent.condition(s) is None) and cond(self.world):
             self.run(s.body)
             n += 1
             if n > 10_000_000:

@@ -172,12 +172,11 @@ class PropagationService:
         masses = np.array([sc.total_mass for sc in sats])
         thrust, limits = self._thrust(sats, s.span)
         srp = np.array([[sc.cr, sc.srp_area] for sc in sats]) if setup.spec.force_model.srp is not None else None
-        tangent = ex.ctx.tangent  # a solver's STM pass (missionseq.interp.derivatives), or None
+        tangent = ex.ctx.tangent  # a solver's tangent pass (missionseq.interp.tangent), or None
         tangent = tangent if tangent is not None and tangent.tracks(names) else None
-        y0 = np.concatenate([states[0], masses[:1]]) if tangent is not None else None
+        start = (states.copy(), masses.copy()) if tangent is not None else None
         # the tangent pass asks for the thrust-parameter / initial-mass sensitivities it needs
-        keys = tangent.sensitivity_keys(thrust[0] if thrust else None) if tangent is not None else None
-        sens = None if keys is None else [keys]
+        sens = tangent.sensitivity_keys(names, thrust) if tangent is not None else None
         run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp, stm=tangent is not None,
                          sensitivities=sens)
         bar = self._progress(t0, bound)
@@ -193,7 +192,7 @@ class PropagationService:
                     raise self._positioned(exc, s) from exc
                 self._finish(names, sats, out, setup.central, masses)
                 if tangent is not None:
-                    tangent.segment(out.stm[0], None if out.sens is None else out.sens[0])
+                    tangent.segment(out.stm, out.sens)
                 if out.fired is None:
                     if t_stop is None:
                         raise RunError("R307", "no stopping condition was met within 10 years of propagation",
@@ -206,7 +205,7 @@ class PropagationService:
                                  stm=tangent is not None, sensitivities=sens)
             if tangent is not None:
                 tangent.propagated(run, out, None if out.fired is None else events[out.fired], setup.central,
-                                   t0, y0)
+                                   t0, *start)
         finally:
             if bar:
                 bar.close()

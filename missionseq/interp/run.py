@@ -14,6 +14,21 @@ from missionseq.lang.checker import CheckedScript
 from missionseq.lang.diagnostics import MissionseqError, RunError
 
 
+def _single_threaded_blas():
+    """One BLAS thread while the mission runs (see missionseq/__init__.py for why); a no-op
+    without threadpoolctl or when the user set OPENBLAS_NUM_THREADS themselves."""
+    import contextlib
+    import os
+
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a dependency
+        return contextlib.nullcontext()
+    if os.environ.get("OPENBLAS_NUM_THREADS", "1") != "1":
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def _default_ephemeris():
     from missionseq.ephem import DE421Ephemeris
 
@@ -46,7 +61,8 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     status, error = "completed", None
     t0 = time.perf_counter()
     try:
-        ex.run(checked.script.mission)
+        with _single_threaded_blas():
+            ex.run(checked.script.mission)
     except StopMission:
         status = "stopped"
     except RunError as exc:

@@ -67,7 +67,9 @@ def _block_option(s: A.SolverBlock, name: str, default: str) -> str:
 
 
 def _memory(ex) -> dict:
-    """Last solution of each (block, Vary) in this run (for SaveAndContinue)."""
+    """Last solution of each (block, Vary) in this run (for SaveAndContinue), keyed by the
+    commands' source positions (stable across processes; hashing a block's node would hash its
+    whole body)."""
     return ex.ctx.__dict__.setdefault("_saved_solutions", {})
 
 
@@ -77,8 +79,8 @@ def _specs(ex, s: A.SolverBlock, varies: list, start_from_memory: bool) -> list:
     memory = _memory(ex)
     specs = []
     for v in varies:
-        if start_from_memory and (s, v) in memory:
-            x0 = memory[(s, v)]
+        if start_from_memory and (s.span, v.span) in memory:
+            x0 = memory[(s.span, v.span)]
         elif v.initial is not None:
             x0 = ex.scalar(v.initial, "Vary's initial value")
         else:
@@ -164,7 +166,7 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     # the final pass, with outputs
     final = run_pass(np.asarray(result.x), silent=False)
     for v, xi in zip(varies, result.x):
-        memory[(s, v)] = float(xi)
+        memory[(s.span, v.span)] = float(xi)
     entry = {
         **base, "algorithm": result.algorithm,
         "derivative_method": "Analytic" if analytic is not None else result.derivative_method,
@@ -179,6 +181,12 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     }
     if analytic is not None:
         entry["stm_passes"] = analytic.passes
+        entry["fallback_passes"] = analytic.fd_passes
+        entry["fallback_points"] = analytic.fallbacks
+        nodes = _achieves(s) if s.kind == "Target" else _constraints(s)
+        density = analytic.density(nodes)
+        if density is not None:
+            entry["jacobian_density"] = density
     if s.kind == "Optimize":
         entry["ipopt_options"] = {k: (v if isinstance(v, (int, float, str)) else str(v))
                                   for k, v in dict(result.options).items()}
@@ -256,7 +264,7 @@ def _target(ex, s, specs, run_pass):
         if not t > 0.0:
             raise RunError("R405", f"Achieve Tolerance must be > 0 (got {t:g})", a.span)
 
-    analytic, method = analytic_for(ex, s, str(dc["DerivativeMethod"]), run_pass)
+    analytic, method = analytic_for(ex, s, str(dc["DerivativeMethod"]), run_pass, specs)
     newton = str(dc["Algorithm"]) == "NewtonRaphson"
 
     def residual(x):  # Newton-Raphson with STM derivatives: the nominal pass is the STM pass
@@ -341,7 +349,7 @@ def _optimize(ex, s, specs, run_pass):
                            missing[0].span)
         return (p.objective if has_objective else 0.0), np.array([p.constraints[c] for c in constraints])
 
-    analytic, method = analytic_for(ex, s, derivative_method_for(otype, fields), run_pass)
+    analytic, method = analytic_for(ex, s, derivative_method_for(otype, fields), run_pass, specs)
     result = optimize(evaluate, specs, [c.op for c in constraints], np.zeros(len(constraints)),
                       constraint_names=_unique([_constraint_name(c) for c in constraints]),
                       derivative_method=method, options=options,

@@ -12,15 +12,10 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, root
 
-from missionseq.interp.build import body_constants, collect, initial_world
-from missionseq.interp.derivatives import Tangent, recognise
-from missionseq.interp.executor import Executor, RunContext, SolverPass
-from missionseq.interp.frames_adapter import FrameService
-from missionseq.interp.outputs import OutputManager
-from missionseq.interp.run import _default_ephemeris, run_checked
-from missionseq.lang import ast as A
+from missionseq.interp.run import run_checked
 from missionseq.lang.checker import check
 from missionseq.lang.parser import parse_text
+from tests.solver_passes import BodyPasses
 
 MU = 398600.4415  # GMAT's Earth mu
 ROOT = Path(__file__).resolve().parents[2]
@@ -128,30 +123,7 @@ def run_text(text: str, out: Path) -> dict:
 def block_passes(text: str, out: Path):
     """``f(x, tangent) -> (residual, J or None)``: passes of the script's first Target body, built
     from the interpreter's parts as the solver glue does (snapshot, Vary values, silent)."""
-    checked = check(parse_text(text, "t.mission"))
-    out.mkdir(parents=True, exist_ok=True)
-    ctx = RunContext(out_dir=out, quiet=True, progress=False)
-    res = collect(checked)
-    frames = FrameService(res, body_constants(res), _default_ephemeris)
-    ex = Executor(res, initial_world(res, frames), frames, ctx, OutputManager(res, out, ctx, frames))
-    block = next(s for s in checked.script.mission if isinstance(s, A.SolverBlock))
-    start = ex.world.snapshot()
-    plan = recognise(ex, block)
-    achieves = [c for c in block.body if isinstance(c, A.Achieve)]
-    ctx.silent = True
-
-    def f(x, tangent: bool = False):
-        ex.world.restore(start)
-        p = SolverPass(block.solver, {v: float(xi) for v, xi in zip(plan.varies, x)})
-        ctx.passes.append(p)
-        t = Tangent(ex, plan, len(x)) if tangent else None
-        try:
-            t.run(block.body) if t else ex.run(block.body)
-        finally:
-            ctx.passes.pop()
-        r = np.array([p.achieved[a] - p.desired[a] for a in achieves])
-        return r, (np.array([t.rows[a] for a in achieves]) if t else None)
-    return f
+    return BodyPasses(text, out)
 
 
 def central_fd(f, x, h: float) -> np.ndarray:
@@ -265,14 +237,45 @@ def test_target_hohmann_with_stm_derivatives(tmp_path):
     assert abs(entry["variables"]["GOI.Element1"] - dv2) < 1e-6
 
 
-# ------------------------------------------------------------------ (d) fallback
-def test_non_differentiable_body_falls_back_with_a_warning(tmp_path):
-    extra = "If Sat.VX > 1e6\n      Count = Count + 1;\n   EndIf;"
+# ------------------------------------------------------------------ (d) branches and fallback
+def test_an_if_whose_branch_holds_is_differentiated(tmp_path):
+    """An If (and a For with constant bounds) in the body: the taken branch is differentiated, so
+    the block stays on the STM path and reaches the Lambert solution."""
+    extra = ("If Sat.VX > 1e6\n      Count = Count + 1;\n   EndIf;\n"
+             "   For Count = 1:3\n      Report DCReport Count;\n   EndFor;")
+    text = lambert_script(extra=extra).replace("Create Variable Count;",
+                                               "Create Variable Count;\nCreate ReportFile DCReport;")
+    results = run_text(text, tmp_path)
+    (entry,) = results["solvers"]
+    assert entry["converged"] and entry["derivatives"] == "stm"
+    assert not any("W403" in w or "W404" in w for w in results["warnings"])
+    v = np.array([entry["variables"][k] for k in ("Sat.VX", "Sat.VY", "Sat.VZ")])
+    assert np.max(np.abs(v - lambert_velocity(R0, R_TARGET, T_FLIGHT, V_GUESS))) < 1e-8
+
+
+def test_a_branch_on_the_verge_of_switching_falls_back_for_that_step(tmp_path):
+    """``If Sat.VX > 0`` with Sat.VX starting at 0: the derivative does not exist there (W404),
+    that step uses finite differences, and the solve still reaches the Lambert solution."""
+    extra = "If Sat.VX > 0\n      Count = Count + 1;\n   EndIf;"
     results = run_text(lambert_script(extra=extra), tmp_path)
     (entry,) = results["solvers"]
+    assert entry["converged"] and entry["derivatives"] == "stm"
+    assert entry["fallback_points"] >= 1 and entry["fallback_passes"] >= 3
+    assert any("warning[W404]" in w and "switching" in w for w in results["warnings"])
+    v = np.array([entry["variables"][k] for k in ("Sat.VX", "Sat.VY", "Sat.VZ")])
+    assert np.max(np.abs(v - lambert_velocity(R0, R_TARGET, T_FLIGHT, V_GUESS))) < 1e-8
+
+
+def test_non_differentiable_body_falls_back_with_a_warning(tmp_path):
+    """A Target nested in the body is outside the tangent rules: W403 names it and its line."""
+    extra = "Target Inner;\n      Vary Inner(Count = 0);\n      Achieve Inner(Count = 2);\n   EndTarget;"
+    text = lambert_script(extra=extra).replace("Create Variable Count;",
+                                               "Create Variable Count;\nCreate DifferentialCorrector Inner;")
+    results = run_text(text, tmp_path)
+    entry = results["solvers"][-1]
     assert entry["converged"] and entry["derivatives"] == "finite-difference"
     assert entry["derivative_method"] == "ForwardDifference"
-    assert any("warning[W403]" in w and "IfBlock" in w for w in results["warnings"])
+    assert any("warning[W403]" in w and "SolverBlock" in w and "t.mission:24:4" in w for w in results["warnings"])
     v = np.array([entry["variables"][k] for k in ("Sat.VX", "Sat.VY", "Sat.VZ")])
     assert np.max(np.abs(v - lambert_velocity(R0, R_TARGET, T_FLIGHT, V_GUESS))) < 1e-7
 
@@ -316,10 +319,21 @@ def test_finite_burn_with_time_stops_jacobian_matches_finite_differences(tmp_pat
     assert rel(J, central_fd(f, x, 1e-3)) < 2e-6
 
 
-def test_varied_burn_duration_falls_back(tmp_path):
-    text = (ROOT / "missions/examples/finite_burn_apogee.mission").read_text()
-    text = text.replace("DC.MaximumIterations = 20;", "DC.MaximumIterations = 20;\nDC.DerivativeMethod = Analytic;")
-    results = run_text(text, tmp_path)
+def test_varied_burn_duration_is_differentiated(tmp_path):
+    """``{Sat.ElapsedSecs = BurnDuration}`` with BurnDuration varied: the stop time's derivative
+    enters through the state rate (thrust on) at the stop. The derivative of the apoapsis radius
+    by BurnDuration equals central differences of the whole body; both methods reach the same
+    duration."""
+    base = (ROOT / "missions/examples/finite_burn_apogee.mission").read_text()
+    text = base.replace("DC.MaximumIterations = 20;", "DC.MaximumIterations = 20;\nDC.DerivativeMethod = Analytic;")
+    f = block_passes(text, tmp_path / "j")
+    x = np.array([200.0])
+    _, J = f(x, tangent=True)
+    assert rel(J, central_fd(f, x, 1e-2)) < 1e-6
+    results = run_text(text, tmp_path / "a")
     (entry,) = results["solvers"]
-    assert entry["converged"] and entry["derivatives"] == "finite-difference"
-    assert any("warning[W403]" in w and "BurnDuration" in w for w in results["warnings"])
+    assert entry["converged"] and entry["derivatives"] == "stm"
+    assert not any("W403" in w for w in results["warnings"])
+    (fd,) = run_text(base, tmp_path / "f")["solvers"]
+    assert fd["converged"] and entry["function_evaluations"] < fd["function_evaluations"]
+    assert abs(entry["variables"]["BurnDuration"] - fd["variables"]["BurnDuration"]) < 1e-3
