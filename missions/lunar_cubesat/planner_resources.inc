@@ -29,6 +29,8 @@ FixArrival = 0;
 
 Create DifferentialCorrector DC;
 DC.MaximumIterations = 10;
-DC.DerivativeMethod = ForwardDifference;
+% exact derivatives through the whole body (tangent pass: node states, burn epochs and durations,
+% directions); GMAT would need ForwardDifference: 167 passes per Newton step instead of one
+DC.DerivativeMethod = Analytic;
 DC.Algorithm = NewtonRaphson;
 DC.ReportFile = 'transfer_dc.txt';

@@ -187,14 +187,21 @@ class Tangent:
             case A.Minimize():
                 if c.solver != self.plan.solver:
                     return None
-                return lambda: self._objective(self.diff.row(c.objective))
+                return lambda: self._objective(c, self.diff.row(c.objective))
         return None
 
     def _goal(self, c, r: Row | None) -> None:
-        self.rows[c], self.masks[c] = self._dense(r)
+        self.rows[c], self.masks[c] = self._finite(c, r)
 
-    def _objective(self, r: Row | None) -> None:
-        self.objective, self.objective_mask = self._dense(r)
+    def _objective(self, c, r: Row | None) -> None:
+        self.objective, self.objective_mask = self._finite(c, r)
+
+    def _finite(self, c, r: Row | None):
+        v, m = self._dense(r)
+        if not np.all(np.isfinite(v)):
+            raise DerivativeUndefined(f"{c.span}: the derivative of this goal is not finite here (a square "
+                                      "root or norm at zero, a division by zero on the way)")
+        return v, m
 
     def condition(self, block) -> None:
         """Called by the executor before it evaluates the condition of an If or While: the

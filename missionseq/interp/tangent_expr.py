@@ -112,6 +112,16 @@ def central(at, f0: float, h: float, angle: bool = False) -> float:
     return (up + down) / (2 * h)
 
 
+def _coefficient(fn, a: float) -> float:
+    """``fn(a)``, or nan where the derivative does not exist (``sqrt`` at 0, ``asin`` at 1): a goal
+    reached by it makes the derivative undefined at this point; a quantity no goal reads is harmless."""
+    try:
+        with np.errstate(all="ignore"):
+            return float(fn(a))
+    except (ArithmeticError, ValueError):
+        return float("nan")
+
+
 def _scalar(v) -> bool:
     return np.ndim(v) == 0 or (isinstance(v, np.ndarray) and v.size == 1)
 
@@ -266,7 +276,7 @@ class ExprDiff:
             return value, None
         if ra is VECTOR or rb is VECTOR or not (_scalar(a) and _scalar(b)):
             return self._numeric(e)
-        a, b = _f(a), _f(b)
+        a, b = np.float64(_f(a)), np.float64(_f(b))  # inf/nan, not an exception, at a singular point
         op = e.op
         if op == "+":
             return value, lin([(1.0, ra), (1.0, rb)])
@@ -275,16 +285,13 @@ class ExprDiff:
         if op == "*":
             return value, lin([(b, ra), (a, rb)])
         if op == "/":
-            return value, lin([(1.0 / b, ra), (-a / (b * b), rb)])
+            with np.errstate(all="ignore"):
+                return value, lin([(1.0 / b, ra), (-a / (b * b), rb)])
         # a ^ b
-        terms = []
-        if ra is not None:
-            terms.append((b * a ** (b - 1.0) if b != 0.0 else 0.0, ra))
-        if rb is not None:
-            if a <= 0.0:
-                raise NotDifferentiable(f"{e.span}: a power of a non-positive base with a varied exponent")
-            terms.append((a ** b * math.log(a), rb))
-        return value, lin(terms)
+        if rb is not None and a <= 0.0:
+            raise NotDifferentiable(f"{e.span}: a power of a non-positive base with a varied exponent")
+        with np.errstate(all="ignore"):
+            return value, lin([(b * a ** (b - 1.0) if b != 0.0 else 0.0, ra), (a ** b * np.log(a) if rb is not None else 0.0, rb)])
 
     def _call(self, e: A.Call):
         ex, t = self.ex, self.t
@@ -302,11 +309,12 @@ class ExprDiff:
         with np.errstate(all="ignore"):
             value = float(np.asarray(FUNCTIONS[name](*vals), dtype=float).reshape(()))
         if name in _D1 and len(args) == 1:
-            return value, lin([(_D1[name](vals[0]), args[0][1])])
+            return value, lin([(_coefficient(_D1[name], vals[0]), args[0][1])])
         if name == "atan2" and len(args) == 2:
             (y, ry), (x, rx) = (vals[0], args[0][1]), (vals[1], args[1][1])
-            q = x * x + y * y
-            return value, lin([(x / q, ry), (-y / q, rx)])
+            q = np.float64(x * x + y * y)
+            with np.errstate(all="ignore"):
+                return value, lin([(x / q, ry), (-y / q, rx)])
         if name in ("min", "max") and len(args) == 2:
             first = (vals[0] <= vals[1]) == (name == "min")
             taken = args[0][1] if first else args[1][1]

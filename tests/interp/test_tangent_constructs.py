@@ -313,3 +313,31 @@ Target DC;
 EndTarget;
 """
     check_jacobian(HEAD + body, np.array([0.3, 8.5, 9000.0]), np.array([1e-3, 1e-3, 1.0]), tmp_path, tol=2e-6)
+
+
+def test_a_singular_derivative_only_matters_where_a_goal_reads_it(tmp_path):
+    """``sqrt`` at zero: a Variable no goal reads keeps the point on the exact path; a goal that
+    reads it makes the derivative undefined there (W404: forward differences for that step)."""
+    unused = """BeginMissionSequence;
+Target DC;
+   Vary DC(A.VX = 0);
+   Vary DC(A.VY = 7.5);
+   Vary DC(A.VZ = 1);
+   K = sqrt(A.X - 7000);
+   Propagate Prop(A) {A.ElapsedSecs = 2000};
+   Achieve DC(A.X = -3300, {Tolerance = 1e-5});
+   Achieve DC(A.Y = 6600, {Tolerance = 1e-5});
+   Achieve DC(A.Z = 900, {Tolerance = 1e-5});
+EndTarget;
+"""
+    results = run_text(HEAD + unused, tmp_path / "u")
+    (entry,) = results["solvers"]
+    assert entry["converged"] and entry["derivatives"] == "stm" and entry["fallback_points"] == 0
+    # |A.VX| as sqrt(A.VX^2), read by a goal, at the initial A.VX = 0: no derivative there
+    read = unused.replace("   K = sqrt(A.X - 7000);\n", "   K = sqrt(A.VX * A.VX);\n").replace(
+        "Achieve DC(A.Z = 900, {Tolerance = 1e-5});", "Achieve DC(A.Z + K = 900, {Tolerance = 1e-5});")
+    results = run_text(HEAD + read, tmp_path / "r")
+    (entry,) = results["solvers"]
+    assert entry["converged"] and entry["derivatives"] == "stm"
+    assert entry["fallback_points"] >= 1
+    assert any("W404" in w and "not finite" in w for w in results["warnings"])
