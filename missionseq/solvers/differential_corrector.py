@@ -6,8 +6,10 @@ Follows ``DifferentialCorrector.cpp`` (GMAT R2026a):
   ``|achieved - desired| <= tolerance`` for every goal;
 * at most ``max_iterations`` nominal passes are run (GMAT: "maximum number of nominal passes");
 * the step is ``delta = -H r`` with ``H`` the inverse (square) or pseudo-inverse of the
-  Jacobian, in scaled variables; if any ``|delta_i| > MaxStep_i`` the whole step is multiplied by
-  ``min_i MaxStep_i / |delta_i|``; then each variable is clamped to its bounds;
+  Jacobian, in scaled variables, with goals weighted by ``1/tolerance`` and singular values below
+  ``rank_tolerance`` truncated (:mod:`missionseq.solvers.linalg`: dense SVD for small Jacobians,
+  sparse LU / augmented systems for large sparse ones); if any ``|delta_i| > MaxStep_i`` the whole
+  step is multiplied by ``min_i MaxStep_i / |delta_i|``; then each variable is clamped to its bounds;
 * NewtonRaphson recomputes the Jacobian by finite differences every pass; Broyden and
   ModifiedBroyden do it once (first pass) and then update the Jacobian or its inverse from the
   last step (no perturbations).
@@ -20,6 +22,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping, Protocol, Sequence
 
 import numpy as np
+import scipy.sparse as sp
 
 from missionseq.solvers.errors import SolverError
 from missionseq.solvers.finite_difference import (
@@ -27,8 +30,15 @@ from missionseq.solvers.finite_difference import (
     check_derivative_method,
     finite_difference_jacobian,
 )
-from missionseq.solvers.linalg import SingularJacobian, inverse_operator
+from missionseq.solvers.linalg import (
+    DEFAULT_RANK_TOLERANCE,
+    SingularJacobian,
+    StepOperator,
+    check_rank_tolerance,
+    factorize,
+)
 from missionseq.solvers.results import IterationRecord, SolveResult, Status
+from missionseq.solvers.sparsity import as_jacobian, check_structure
 from missionseq.solvers.variables import ScaledVariables, VarySpec, scale_variables
 
 Residual = Callable[[np.ndarray], np.ndarray]
@@ -38,8 +48,8 @@ Residual = Callable[[np.ndarray], np.ndarray]
 class CorrectorMemory:
     """What an algorithm remembers between passes (scaled space). One per solve."""
 
-    jacobian: np.ndarray | None = None   # (m, n) d r / d s
-    inverse: np.ndarray | None = None    # (n, m)
+    jacobian: object = None              # (m, n) d r / d s: ndarray, or CSC for NewtonRaphson
+    inverse: object = None               # (n, m): ndarray or StepOperator (``inverse @ r``)
     s_prev: np.ndarray | None = None     # (n,)
     r_prev: np.ndarray | None = None     # (m,)
 
@@ -47,19 +57,26 @@ class CorrectorMemory:
 class CorrectorAlgorithm(Protocol):
     """One update rule of the differential corrector.
 
-    ``inverse(memory, s, r, fresh_jacobian)`` returns ``H`` (n, m) for the step ``-H r`` at the
-    scaled point ``s`` with residual ``r``; ``fresh_jacobian()`` computes a new Jacobian (finite
-    differences or the analytic one) when the rule needs it. It may raise
+    ``inverse(memory, s, r, fresh_jacobian, invert)`` returns ``H`` (n, m), anything with
+    ``H @ r``, for the step ``-H r`` at the scaled point ``s`` with residual ``r``;
+    ``fresh_jacobian()`` computes a new Jacobian (finite differences or the analytic one; dense or
+    ``scipy.sparse``) when the rule needs it; ``invert(J)`` returns a
+    :class:`~missionseq.solvers.linalg.StepOperator`. It may raise
     :class:`~missionseq.solvers.linalg.SingularJacobian`.
     """
 
     def inverse(self, memory: CorrectorMemory, s: np.ndarray, r: np.ndarray,
                 fresh_jacobian: Callable[[], np.ndarray],
-                invert: Callable[[np.ndarray], np.ndarray]) -> np.ndarray: ...
+                invert: Callable[[object], StepOperator]) -> object: ...
+
+
+def _dense(jac) -> np.ndarray:
+    """Broyden's updates are dense: a sparse analytic Jacobian is densified for them."""
+    return jac.toarray() if sp.issparse(jac) else jac
 
 
 class NewtonRaphson:
-    """A fresh Jacobian every pass (GMAT ``dcTypeId == 1``)."""
+    """A fresh Jacobian every pass (GMAT ``dcTypeId == 1``); sparse Jacobians stay sparse."""
 
     def inverse(self, memory, s, r, fresh_jacobian, invert):
         memory.jacobian = fresh_jacobian()
@@ -77,7 +94,7 @@ class Broyden:
 
     def inverse(self, memory, s, r, fresh_jacobian, invert):
         if memory.jacobian is None:
-            jac = fresh_jacobian()
+            jac = _dense(fresh_jacobian())
         else:
             ds, dy = s - memory.s_prev, r - memory.r_prev
             denom = float(ds @ ds)
@@ -98,8 +115,8 @@ class ModifiedBroyden:
 
     def inverse(self, memory, s, r, fresh_jacobian, invert):
         if memory.inverse is None:
-            memory.jacobian = fresh_jacobian()
-            memory.inverse = invert(memory.jacobian)
+            memory.jacobian = _dense(fresh_jacobian())
+            memory.inverse = invert(memory.jacobian).matrix()
         else:
             h = memory.inverse
             ds, dy = s - memory.s_prev, r - memory.r_prev
@@ -185,7 +202,9 @@ def solve(
     algorithm: str = "NewtonRaphson",
     derivative_method: str = "ForwardDifference",
     max_iterations: int = 25,
-    jacobian: Callable[[np.ndarray], np.ndarray] | None = None,
+    jacobian: Callable[[np.ndarray], object] | None = None,
+    jacobian_structure: "tuple[Sequence[int], Sequence[int]] | None" = None,
+    rank_tolerance: float = DEFAULT_RANK_TOLERANCE,
     callback: Callable[[IterationRecord], None] | None = None,
 ) -> SolveResult:
     """Find variables at which every goal is met within its tolerance (GMAT's Target).
@@ -210,7 +229,15 @@ def solve(
     jacobian : callable, optional
         ``jacobian(x) -> J`` (m, n), d residual / dx in user units, used instead of finite
         differences (e.g. from the state transition matrix). Called right after ``residual`` at
-        the same ``x``.
+        the same ``x``. ``J`` may be a dense array, any ``scipy.sparse`` matrix, or (with
+        ``jacobian_structure``) the 1-D array of the values at the structure's positions.
+    jacobian_structure : (rows, cols), optional
+        Integer arrays of the structural non-zeros of ``J``, fixed for the solve. A ``J`` with a
+        non-zero elsewhere is an error. With it, ``J`` is handled as sparse (so a large one takes
+        the sparse Newton route of :func:`missionseq.solvers.linalg.factorize`).
+    rank_tolerance : float
+        In (0, 1], default 1e-14: singular values of the equilibrated Jacobian below this
+        fraction of the largest are truncated (DifferentialCorrector ``RankTolerance``).
     callback : callable, optional
         Called with each :class:`IterationRecord` as it completes.
 
@@ -218,7 +245,7 @@ def solve(
     -------
     SolveResult
         ``success`` False (with status and history) when the goals were not met; ``x`` is the last
-        nominal point. The last call of ``residual`` is not necessarily at ``x`` (it is for
+        nominal point; ``conditioning`` describes the last factorised Jacobian. The last call of ``residual`` is not necessarily at ``x`` (it is for
         converged and max-iteration results); re-run the body at ``x`` to leave the state there.
 
     Raises
@@ -230,7 +257,14 @@ def solve(
     t_start = time.perf_counter()
     tol = np.atleast_1d(np.asarray(tolerances, dtype=float))
     _check_inputs(algorithm, derivative_method, max_iterations, tol, goal_names)
+    try:
+        tau = check_rank_tolerance(rank_tolerance)
+    except ValueError as exc:
+        raise SolverError(str(exc), "RankTolerance") from None
     sv = scale_variables(variables)
+    structure = check_structure(jacobian_structure, tol.size, sv.n)
+    if structure is not None and jacobian is None:
+        raise SolverError("jacobian_structure needs a jacobian function (finite differences are dense)")
     goals = tuple(goal_names) if goal_names else tuple(f"goal {i + 1}" for i in range(tol.size))
     run = _Run(residual, sv, goals, m=tol.size)
     rule = CORRECTOR_ALGORITHMS[algorithm]()
@@ -238,6 +272,7 @@ def solve(
     history: list[IterationRecord] = []
     s = sv.s0.copy()
     r = np.full(tol.size, np.nan)
+    conditioning: list[dict] = []
 
     def finish(status: Status, message: str) -> SolveResult:
         jac = memory.jacobian
@@ -247,7 +282,7 @@ def solve(
             history=tuple(history), wall_s=time.perf_counter() - t_start, algorithm=algorithm,
             derivative_method=derivative_method, variable_names=sv.names, goal_names=goals,
             tolerances=tol, jacobian=None if jac is None else sv.jacobian_to_user(jac),
-            warnings=tuple(run.warnings))
+            warnings=tuple(run.warnings), conditioning=conditioning[-1] if conditioning else None)
 
     def record(k: int, step: np.ndarray | None = None, scale: float = 1.0) -> None:
         jac = memory.jacobian if step is not None else None
@@ -261,15 +296,20 @@ def solve(
     def fresh_jacobian() -> np.ndarray:
         if jacobian is not None:
             run.njev += 1
-            jac = np.atleast_2d(np.asarray(jacobian(sv.to_user(s)), dtype=float))
-            if jac.shape != (tol.size, sv.n):
-                raise SolverError(f"the jacobian function returned shape {jac.shape}; expected "
-                                  f"({tol.size}, {sv.n})")
+            jac = as_jacobian(jacobian(sv.to_user(s)), tol.size, sv.n, structure,
+                              names=(goals, sv.names))
             return sv.jacobian_to_scaled(jac)
         return finite_difference_jacobian(run.evaluate, s, r, sv, derivative_method, run.warn)
 
-    def invert(jac: np.ndarray) -> np.ndarray:
-        return inverse_operator(jac, sv.names, goals)
+    def invert(jac) -> StepOperator:
+        try:
+            op = factorize(jac, tol, sv.names, goals, residual=r, rank_tolerance=tau)
+        except SingularJacobian as exc:
+            if exc.conditioning:
+                conditioning.append(exc.conditioning)
+            raise
+        conditioning.append(op.conditioning)
+        return op
 
     for k in range(int(max_iterations)):
         try:

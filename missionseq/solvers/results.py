@@ -70,9 +70,10 @@ class IterationRecord:
         scaling and clamping to bounds); None on the last iteration and for IPOPT.
     step_scale : float
         Corrector: the uniform factor (<= 1) MaxStep imposed on the Newton step; 1.0 otherwise.
-    jacobian : ndarray (m, n) or None
-        Corrector: d(residual)/dx used for the step (user units); None when the algorithm only
-        keeps an inverse (ModifiedBroyden after its first iteration).
+    jacobian : ndarray (m, n), scipy.sparse CSC matrix, or None
+        Corrector: d(residual)/dx used for the step (user units; sparse when the analytic
+        Jacobian was); None when the algorithm only keeps an inverse (ModifiedBroyden after its
+        first iteration).
     info : Mapping[str, float]
         Solver-specific numbers (IPOPT: ``inf_pr``, ``inf_du``, ``mu``, ``alg_mod`` ...).
     """
@@ -86,7 +87,7 @@ class IterationRecord:
     nfev: int = 0
     step: np.ndarray | None = None
     step_scale: float = 1.0
-    jacobian: np.ndarray | None = None
+    jacobian: object = None
     info: Mapping[str, float] = field(default_factory=dict)
 
 
@@ -147,15 +148,24 @@ class SolveResult(SolverResult):
         Calls of the residual function (nominal and perturbed).
     goal_names : tuple[str, ...]
     tolerances : ndarray (m,)
-    jacobian : ndarray (m, n) or None
-        Last Jacobian d(residual)/dx (user units), when the algorithm has one.
+    jacobian : ndarray (m, n), scipy.sparse CSC matrix, or None
+        Last Jacobian d(residual)/dx (user units), when the algorithm has one (sparse when the
+        analytic Jacobian was sparse or had a ``jacobian_structure``).
+    conditioning : Mapping or None
+        The last factorised Jacobian (:func:`missionseq.solvers.linalg.factorize`): ``method``
+        (``dense-svd``, ``sparse-lu``, ``sparse-augmented``, ``sparse-lsmr``), ``sigma_max``,
+        ``sigma_min``, ``ratio`` of the scaled and equilibrated Jacobian (estimates when
+        ``estimated``), ``rank``, ``truncated`` (singular values dropped), ``rank_tolerance``,
+        ``shape``, and on the sparse route ``fallback``, ``alpha``, ``lsmr_*``. JSON-ready values.
+        None when no step was factorised (converged on the initial guess).
     """
 
     x: np.ndarray
     fun: np.ndarray
     goal_names: tuple[str, ...]
     tolerances: np.ndarray
-    jacobian: np.ndarray | None = None
+    jacobian: object = None
+    conditioning: Mapping[str, object] | None = None
 
 
 @dataclass(frozen=True, kw_only=True)

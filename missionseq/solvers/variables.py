@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+import scipy.sparse as sp
 
 from missionseq.solvers.errors import SolverError
 
@@ -83,12 +84,16 @@ class ScaledVariables:
         """User values ``x`` (n,) -> scaled ``s = M (x + A)`` (n,)."""
         return (np.asarray(x, dtype=float) + self.additive) * self.multiplicative
 
-    def jacobian_to_scaled(self, jac_user: np.ndarray) -> np.ndarray:
-        """d(.)/dx (m, n) -> d(.)/ds (m, n): each column divided by ``M``."""
+    def jacobian_to_scaled(self, jac_user):
+        """d(.)/dx (m, n) -> d(.)/ds (m, n): each column divided by ``M`` (sparse stays sparse, CSC)."""
+        if sp.issparse(jac_user):
+            return sp.csc_matrix(jac_user @ sp.diags(1.0 / self.multiplicative), dtype=float)
         return np.asarray(jac_user, dtype=float) / self.multiplicative
 
-    def jacobian_to_user(self, jac_scaled: np.ndarray) -> np.ndarray:
-        """d(.)/ds (m, n) -> d(.)/dx (m, n): each column multiplied by ``M``."""
+    def jacobian_to_user(self, jac_scaled):
+        """d(.)/ds (m, n) -> d(.)/dx (m, n): each column multiplied by ``M`` (sparse stays sparse, CSC)."""
+        if sp.issparse(jac_scaled):
+            return sp.csc_matrix(jac_scaled @ sp.diags(self.multiplicative), dtype=float)
         return np.asarray(jac_scaled, dtype=float) * self.multiplicative
 
 
