@@ -5,6 +5,8 @@ body gives the objective (Minimize) and every NonlinearConstraint's left-hand si
 the objective, the constraints and their derivatives separately at the same point; every distinct
 point is evaluated once (cached). Derivatives come from finite differences on the same cache (one
 sweep gives the objective gradient and the constraint Jacobian) or from an analytic ``gradient``.
+With ``jacobian_structure = (rows, cols)`` IPOPT is told the constraint Jacobian's sparsity
+(``jacobianstructure``) and receives only the values at those positions.
 
 IPOPT works on GMAT's scaled variables ``s = M (x + A)`` (see :mod:`.variables`) with scaled bounds.
 """
@@ -21,15 +23,17 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterator, Mapping, Sequence
 
 import numpy as np
+import scipy.sparse as sp
 
 from missionseq.solvers.errors import SolverError
 from missionseq.solvers.finite_difference import check_derivative_method, finite_difference_jacobian
 from missionseq.solvers.ipopt_status import ipopt_outcome
 from missionseq.solvers.results import IterationRecord, OptimizeResult
+from missionseq.solvers.sparsity import as_jacobian, check_structure
 from missionseq.solvers.variables import ScaledVariables, VarySpec, scale_variables
 
 Evaluate = Callable[[np.ndarray], "tuple[float, np.ndarray]"]
-Gradient = Callable[[np.ndarray], "tuple[np.ndarray, np.ndarray]"]
+Gradient = Callable[[np.ndarray], "tuple[np.ndarray, object]"]
 
 #: IPOPT options set unless the caller overrides them.
 DEFAULT_IPOPT_OPTIONS: Mapping[str, object] = {
@@ -146,7 +150,9 @@ class _IpoptProblem:
 
     def __init__(self, evals: _Evaluations, derivative_method: str, gradient: Gradient | None,
                  violation: Callable[[np.ndarray], np.ndarray],
-                 callback: Callable[[IterationRecord], object] | None) -> None:
+                 callback: Callable[[IterationRecord], object] | None,
+                 structure: "tuple[np.ndarray, np.ndarray] | None" = None,
+                 constraint_names: Sequence[str] = ()) -> None:
         self.evals = evals
         self.sv = evals.variables
         self.method = derivative_method
@@ -157,6 +163,10 @@ class _IpoptProblem:
         self.warnings: list[str] = []
         self.history: list[IterationRecord] = []
         self.nlp = None
+        self.structure = structure
+        self.constraint_names = tuple(constraint_names)
+        if structure is not None:  # cyipopt looks the callback up with getattr: only when given
+            self.jacobianstructure = lambda: structure
         self._derivs: "OrderedDict[bytes, tuple[np.ndarray, np.ndarray]]" = OrderedDict()
 
     def warn(self, text: str) -> None:
@@ -174,18 +184,33 @@ class _IpoptProblem:
             self.njev += 1
             gf, jg = self.user_gradient(self.sv.to_user(s))
             gf = np.asarray(gf, dtype=float).reshape(-1)
-            jg = np.asarray(jg, dtype=float).reshape(m, n) if m else np.zeros((0, n))
             if gf.shape != (n,):
                 raise SolverError(f"gradient returned an objective gradient of shape {gf.shape}; expected ({n},)")
-            value = (gf / self.sv.multiplicative, self.sv.jacobian_to_scaled(jg))
+            if not m:
+                jg = np.zeros((0, n))
+            elif self.structure is None and not sp.issparse(jg):
+                jg = np.asarray(jg, dtype=float).reshape(m, n)
+            else:
+                jg = as_jacobian(jg, m, n, self.structure, "gradient (constraint Jacobian)",
+                                 names=(self.constraint_names, self.sv.names))
+            value = (gf / self.sv.multiplicative, self._ipopt_values(self.sv.jacobian_to_scaled(jg)))
         else:
             f0 = self.evals.stacked(s)
             jac = finite_difference_jacobian(self.evals.stacked, s, f0, self.sv, self.method, self.warn)
-            value = (jac[0].copy(), jac[1:].copy())
+            value = (jac[0].copy(), self._ipopt_values(jac[1:].copy()))
         self._derivs[key] = value
         if len(self._derivs) > 4:
             self._derivs.popitem(last=False)
         return value
+
+    def _ipopt_values(self, jg) -> np.ndarray:
+        """What ``jacobian()`` returns: the values at the structure, or the dense row-major array."""
+        if self.structure is None:
+            return np.asarray(jg.toarray() if sp.issparse(jg) else jg, dtype=float).reshape(-1)
+        rows, cols = self.structure
+        if sp.issparse(jg):
+            return np.asarray(sp.csr_matrix(jg)[rows, cols], dtype=float).reshape(-1)
+        return np.asarray(jg, dtype=float)[rows, cols]
 
     # --- cyipopt callbacks -------------------------------------------------------------
     def objective(self, s):
@@ -198,7 +223,7 @@ class _IpoptProblem:
         return self._derivatives(s)[0]
 
     def jacobian(self, s):
-        return self._derivatives(s)[1].reshape(-1)
+        return self._derivatives(s)[1]
 
     def intermediate(self, alg_mod, iter_count, obj_value, inf_pr, inf_du, mu, d_norm,
                      regularization_size, alpha_du, alpha_pr, ls_trials):
@@ -249,6 +274,7 @@ def optimize(
     derivative_method: str = "ForwardDifference",
     options: Mapping[str, object] | None = None,
     gradient: Gradient | None = None,
+    jacobian_structure: "tuple[Sequence[int], Sequence[int]] | None" = None,
     callback: Callable[[IterationRecord], object] | None = None,
 ) -> OptimizeResult:
     """Minimise an objective subject to nonlinear constraints with IPOPT (GMAT's Optimize).
@@ -273,6 +299,13 @@ def optimize(
         ``print_level``, ...), over :data:`DEFAULT_IPOPT_OPTIONS`. Booleans become "yes"/"no".
     gradient : callable, optional
         ``gradient(x) -> (grad_f (n,), jac_g (m, n))`` in user units (e.g. from the STM).
+        ``jac_g`` may be dense, any ``scipy.sparse`` matrix, or (with ``jacobian_structure``) the
+        1-D array of its values at the structure's positions.
+    jacobian_structure : (rows, cols), optional
+        Integer arrays of the structural non-zeros of the constraint Jacobian, fixed for the
+        solve. IPOPT is given them through ``jacobianstructure()`` and only those values through
+        ``jacobian()``; an analytic ``jac_g`` with a non-zero elsewhere is an error, finite
+        differences outside the structure are dropped. Without it IPOPT gets the dense Jacobian.
     callback : callable, optional
         Called with an :class:`IterationRecord` at every IPOPT iteration; returning ``False``
         stops IPOPT (status ``ipopt_user_requested_stop``).
@@ -303,8 +336,9 @@ def optimize(
         return np.array([CONSTRAINT_VIOLATION[k](float(gi), float(v))
                          for k, gi, v in zip(kinds, g, values)])
 
+    structure = check_structure(jacobian_structure, m, sv.n)
     evals = _Evaluations(evaluate, sv, m, max_size=max(16, 4 * sv.n + 4))
-    problem = _IpoptProblem(evals, derivative_method, gradient, violation, callback)
+    problem = _IpoptProblem(evals, derivative_method, gradient, violation, callback, structure, labels)
     for name, step in zip(sv.names, sv.max_step):
         if math.isfinite(step):
             problem.warn(f"MaxStep of '{name}' is not used by IPOPT")

@@ -374,7 +374,7 @@ def _sparse(jac, tol, r, variable_names, goal_names, tau) -> StepOperator:
 
 def factorize(jac, tolerances, variable_names: Sequence[str], goal_names: Sequence[str], *,
               residual: np.ndarray | None = None, rank_tolerance: float = DEFAULT_RANK_TOLERANCE,
-              dense_max_entries: int = DENSE_MAX_ENTRIES) -> StepOperator:
+              dense_max_entries: float | None = None) -> StepOperator:
     """The Newton step operator of ``jac`` (m, n) in scaled variables: ``delta = -(op @ r)``.
 
     Parameters
@@ -391,8 +391,9 @@ def factorize(jac, tolerances, variable_names: Sequence[str], goal_names: Sequen
     rank_tolerance : float
         Singular values below ``rank_tolerance * sigma_max`` of the equilibrated Jacobian are
         truncated (dense) or trigger the LSMR fallback (sparse).
-    dense_max_entries : int
-        A sparse ``jac`` with more than this many entries (m * n) takes the sparse route.
+    dense_max_entries : float, optional
+        A sparse ``jac`` with more than this many entries (m * n) takes the sparse route
+        (default :data:`DENSE_MAX_ENTRIES`, read at call time).
 
     Returns
     -------
@@ -412,7 +413,8 @@ def factorize(jac, tolerances, variable_names: Sequence[str], goal_names: Sequen
     m, n = jac.shape
     r = np.zeros(m) if residual is None else np.asarray(residual, dtype=float)
     tau = check_rank_tolerance(rank_tolerance)
-    if sp.issparse(jac) and m * n > dense_max_entries:
+    limit = DENSE_MAX_ENTRIES if dense_max_entries is None else dense_max_entries
+    if sp.issparse(jac) and m * n > limit:
         return _sparse(sp.csc_matrix(jac, dtype=float), tol, r, variable_names, goal_names, tau)
     dense = jac.toarray() if sp.issparse(jac) else np.asarray(jac, dtype=float)
     return _dense(dense, tol, r, variable_names, goal_names, tau)
