@@ -20,11 +20,11 @@ normal-equations pseudo-inverse for non-square ones; it throws when the inversio
   equilibration, so the step stays minimum-norm in scaled variables). More goals than variables:
   LU of ``[[alpha I, A], [A^T, 0]]`` (weighted least squares). ``alpha = sqrt(rank_tolerance) *
   sigma_max`` keeps the augmented matrix's condition number near ``kappa(A)`` instead of
-  ``kappa(A)^2``. Two steps of iterative refinement follow. ``sigma_max`` (power iteration) and
+  ``kappa(A)^2``. Two steps of iterative refinement follow. ``sigma_max`` (ARPACK ``svds``) and
   ``sigma_min`` (inverse iteration with the LU factors) are estimates. If the LU is exactly singular
-  or the estimated ratio is below ``rank_tolerance``, the fallback is LSMR
-  (``atol = btol = LSMR_TOL``, ``conlim = 1 / rank_tolerance``), whose ``x0 = 0`` iterates converge
-  to the minimum-norm least-squares solution.
+  or the estimated ratio is below ``rank_tolerance``, the fallback is LSMR on ``R W J`` (no column
+  equilibration; ``atol = btol = LSMR_TOL``, ``conlim = 1 / rank_tolerance``), whose ``x0 = 0``
+  iterates converge to the minimum-norm (in scaled variables) least-squares solution.
 * **Refusal.** Structurally singular Jacobians are refused with a message naming the variables or
   goals: a non-finite entry; all zero; a zero goal row; a zero variable column when ``n <= m``; two
   parallel variable columns when ``n <= m``; two parallel goal rows when ``m <= n`` ("parallel":
@@ -238,21 +238,34 @@ def _dense(jac: np.ndarray, tol, r, variable_names, goal_names, tau) -> StepOper
 # --------------------------------------------------------------------------------------------
 # sparse route
 # --------------------------------------------------------------------------------------------
-def _power_sigma_max(a, iters: int = 40) -> float:
+def _sigma_max(a) -> float:
+    """sigma_max of sparse ``a``: ARPACK (``svds``, tol 1e-8), else power iteration."""
+    if min(a.shape) > 1:
+        try:
+            v0 = np.random.default_rng(12345).standard_normal(min(a.shape))
+            return float(spla.svds(a, k=1, tol=1e-8, v0=v0, return_singular_vectors=False)[0])
+        except (spla.ArpackNoConvergence, spla.ArpackError, ValueError):
+            pass
+    return _power_sigma_max(a)
+
+
+def _power_sigma_max(a, iters: int = 100) -> float:
+    """sigma_max by power iteration on ``A^T A`` (Rayleigh quotient ``|A x|``: a lower bound)."""
     x = np.random.default_rng(12345).standard_normal(a.shape[1])
     x /= np.linalg.norm(x)
     est = 0.0
     for _ in range(iters):
-        y = a.T @ (a @ x)
+        ax = a @ x
+        new = float(np.linalg.norm(ax))
+        y = a.T @ ax
         ny = float(np.linalg.norm(y))
         if ny == 0.0:
-            return 0.0
-        new = math.sqrt(ny)
-        x = y / ny
-        if abs(new - est) <= 1e-4 * new:
             return new
+        x = y / ny
+        if abs(new - est) <= 1e-8 * new:
+            break
         est = new
-    return est
+    return max(new, est)
 
 
 def _inverse_sigma_min(inv_gram, size: int, iters: int = 30) -> float:
@@ -298,7 +311,7 @@ def _sparse(jac, tol, r, variable_names, goal_names, tau) -> StepOperator:
         rr = 1.0 / _norms(bk, 1) if m == nk else np.ones(m)
         d = 1.0 / _norms(sp.diags(rr) @ bk, 0)
     a = sp.csc_matrix(sp.diags(rr) @ bk @ sp.diags(d))
-    smax = _power_sigma_max(a)
+    smax = _sigma_max(a)
     cond: dict = {"sigma_max": smax, "rank_tolerance": tau, "shape": [m, n], "estimated": True,
                   "fallback": None}
     solve_y = None
@@ -345,9 +358,11 @@ def _sparse(jac, tol, r, variable_names, goal_names, tau) -> StepOperator:
     if solve_y is None:
         cond.update(method="sparse-lsmr", rank=None, truncated=None, lsmr_tol=LSMR_TOL)
         cond.pop("alpha", None)
+        a_s = sp.csc_matrix(sp.diags(rr) @ bk)  # no column equilibration: minimum norm in scaled variables
+        d = np.ones(nk)
 
         def solve_y(rhs):
-            out = spla.lsmr(a, rhs, atol=LSMR_TOL, btol=LSMR_TOL, conlim=1.0 / tau,
+            out = spla.lsmr(a_s, rhs, atol=LSMR_TOL, btol=LSMR_TOL, conlim=1.0 / tau,
                             maxiter=max(1000, 10 * (m + nk)))
             cond["lsmr_istop"], cond["lsmr_iterations"] = int(out[1]), int(out[2])
             return out[0]
