@@ -179,6 +179,8 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     }
     if analytic is not None:
         entry["stm_passes"] = analytic.passes
+    if getattr(result, "conditioning", None) is not None:  # the corrector's last Newton step
+        entry["conditioning"] = dict(result.conditioning)
     if s.kind == "Optimize":
         entry["ipopt_options"] = {k: (v if isinstance(v, (int, float, str)) else str(v))
                                   for k, v in dict(result.options).items()}
@@ -269,7 +271,7 @@ def _target(ex, s, specs, run_pass):
 
     result = solve(residual, specs, tolerances, goal_names=_unique([_named(a, a.goal) for a in achieves]),
                    algorithm=str(dc["Algorithm"]), derivative_method=method,
-                   max_iterations=int(dc["MaximumIterations"]),
+                   max_iterations=int(dc["MaximumIterations"]), rank_tolerance=float(dc["RankTolerance"]),
                    jacobian=None if analytic is None else analytic.jacobian(achieves))
     return result, _target_goals(ex, s), analytic
 

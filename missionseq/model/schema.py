@@ -312,6 +312,10 @@ DIFFERENTIAL_CORRECTOR = TypeSpec("DifferentialCorrector", {
     "DerivativeMethod": _enum("ForwardDifference", "ForwardDifference", "BackwardDifference", "CentralDifference",
                                "Analytic"),
     "Algorithm": _enum("NewtonRaphson", "NewtonRaphson", "Broyden", "ModifiedBroyden"),
+    "RankTolerance": _real(1e-14, lo=0.0, hi=1.0, lo_open=True,
+                           doc="extension (not GMAT): singular values of the tolerance-weighted, equilibrated "
+                               "Jacobian below this fraction of the largest are truncated in the Newton step "
+                               "(docs/solvers.md)"),
 }, category="solver")
 _OPT_COMMON = {
     "ShowProgress": _bool(True), "ReportStyle": _enum("Normal", "Normal", "Concise", "Verbose", "Debug"),
