@@ -232,9 +232,10 @@ def solve(
         the same ``x``. ``J`` may be a dense array, any ``scipy.sparse`` matrix, or (with
         ``jacobian_structure``) the 1-D array of the values at the structure's positions.
     jacobian_structure : (rows, cols), optional
-        Integer arrays of the structural non-zeros of ``J``, fixed for the solve. A ``J`` with a
-        non-zero elsewhere is an error. With it, ``J`` is handled as sparse (so a large one takes
-        the sparse Newton route of :func:`missionseq.solvers.linalg.factorize`).
+        Integer arrays of the structural non-zeros of ``J``, fixed for the solve. An analytic
+        ``J`` with a non-zero elsewhere is an error; finite differences (still one perturbation
+        per variable) are reduced to the structure. With it, ``J`` is handled as sparse (so a
+        large one takes the sparse Newton route of :func:`missionseq.solvers.linalg.factorize`).
     rank_tolerance : float
         In (0, 1], default 1e-14: singular values of the equilibrated Jacobian below this
         fraction of the largest are truncated (DifferentialCorrector ``RankTolerance``).
@@ -263,8 +264,6 @@ def solve(
         raise SolverError(str(exc), "RankTolerance") from None
     sv = scale_variables(variables)
     structure = check_structure(jacobian_structure, tol.size, sv.n)
-    if structure is not None and jacobian is None:
-        raise SolverError("jacobian_structure needs a jacobian function (finite differences are dense)")
     goals = tuple(goal_names) if goal_names else tuple(f"goal {i + 1}" for i in range(tol.size))
     run = _Run(residual, sv, goals, m=tol.size)
     rule = CORRECTOR_ALGORITHMS[algorithm]()
@@ -299,7 +298,11 @@ def solve(
             jac = as_jacobian(jacobian(sv.to_user(s)), tol.size, sv.n, structure,
                               names=(goals, sv.names))
             return sv.jacobian_to_scaled(jac)
-        return finite_difference_jacobian(run.evaluate, s, r, sv, derivative_method, run.warn)
+        jac = finite_difference_jacobian(run.evaluate, s, r, sv, derivative_method, run.warn)
+        if structure is None:
+            return jac
+        rows, cols = structure  # declared sparsity: finite differences elsewhere are dropped
+        return sp.csc_matrix((jac[rows, cols], (rows, cols)), shape=jac.shape)
 
     def invert(jac) -> StepOperator:
         try:

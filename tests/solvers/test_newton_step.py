@@ -400,10 +400,23 @@ def test_bad_structure_is_a_clear_error(structure, fragment):
               jacobian=circle_line_jac, jacobian_structure=structure)
 
 
-def test_structure_without_jacobian_and_bad_rank_tolerance_are_errors():
+def test_finite_differences_reduced_to_a_structure():
+    # goal 2 is y - x/2 - 1: declaring it independent of x drops that column entry, so the
+    # corrector sees [[2x, 2y], [0, 1]] and still converges (more slowly) to the same root
     vs = [VarySpec("x", 0.5), VarySpec("y", 1.5)]
-    with pytest.raises(SolverError, match="needs a jacobian function"):
-        solve(circle_line, vs, np.full(2, 1e-9), jacobian_structure=([0], [0]))
+    full = solve(circle_line, vs, np.full(2, 1e-10), jacobian_structure=([0, 0, 1, 1], [0, 1, 0, 1]))
+    plain = solve(circle_line, vs, np.full(2, 1e-10))
+    assert full.success and sp.issparse(full.jacobian) and full.nit == plain.nit
+    np.testing.assert_allclose(full.jacobian.toarray(), plain.jacobian, rtol=0, atol=0)
+    partial = solve(circle_line, vs, np.full(2, 1e-10), jacobian_structure=([0, 0, 1], [0, 1, 1]),
+                    max_iterations=60)
+    assert partial.success
+    np.testing.assert_allclose(partial.x, [1.2, 1.6], atol=1e-9)
+    assert partial.jacobian[1, 0] == 0.0
+
+
+def test_bad_rank_tolerance_and_jacobian_shape_are_errors():
+    vs = [VarySpec("x", 0.5), VarySpec("y", 1.5)]
     for bad in (0.0, -1e-3, 2.0, math.nan, "big"):
         with pytest.raises(SolverError, match="RankTolerance") as info:
             solve(circle_line, vs, np.full(2, 1e-9), rank_tolerance=bad)
