@@ -53,8 +53,6 @@ DEFAULT_RANK_TOLERANCE = 1e-14
 DENSE_MAX_ENTRIES = 250_000
 #: LSMR's ``atol`` and ``btol`` on the sparse fallback.
 LSMR_TOL = 1e-12
-#: Pairs whose cosine is below 1 - this are not candidates for "parallel" (cheap pre-filter).
-_PARALLEL_PREFILTER = 1e-6
 
 
 class SingularJacobian(Exception):
@@ -118,27 +116,53 @@ def _norms(b, axis: int) -> np.ndarray:
 
 
 def _parallel_pairs(mat, names: Sequence[str], tau: float) -> list[str] | None:
-    """Names of the first pair of rows of ``mat`` (unit-norm rows) that are parallel, or None."""
-    if mat.shape[0] < 2:
+    """Names of the first pair of rows of ``mat`` (unit-norm rows) that are parallel, or None.
+
+    "Parallel": ``|a - sign b| <= tau |a + sign b|``, i.e. the 2 x 2 singular-value ratio of the pair
+    (``|a -+ b| / sqrt2`` and ``|a +- b| / sqrt2``) is below ``tau``. Candidates come from one
+    random projection ``h = mat @ rho`` (``|rho| = 1``): a parallel pair has
+    ``||h_a| - |h_b|| <= |a -+ b| <= 2 tau``, so sorting ``|h|`` finds every such pair in
+    O(nnz + k log k) without forming a Gram matrix; candidates are then verified exactly.
+    """
+    k = mat.shape[0]
+    if k < 2:
         return None
     if sp.issparse(mat):
         mat = sp.csr_matrix(mat)
-        gram = (mat @ mat.T).tocoo()
-        i, j, g = gram.row, gram.col, gram.data
-    else:
-        gram = mat @ mat.T
-        i, j = np.nonzero(np.abs(gram) > 1.0 - _PARALLEL_PREFILTER)
-        g = gram[i, j]
-    sel = (i < j) & (np.abs(g) > 1.0 - _PARALLEL_PREFILTER)
-    for a, b, c in zip(i[sel], j[sel], g[sel]):
-        ra, rb = mat[a], mat[b]
-        diff = ra - np.sign(c) * rb
-        summ = ra + np.sign(c) * rb
-        dn = float(spla.norm(diff)) if sp.issparse(diff) else float(np.linalg.norm(diff))
-        sn = float(spla.norm(summ)) if sp.issparse(summ) else float(np.linalg.norm(summ))
-        # singular values of the pair [ra; rb] are |ra + rb| / sqrt2 and |ra - rb| / sqrt2
-        if dn <= tau * sn:
-            return [names[a], names[b]]
+    rho = np.random.default_rng(2468).standard_normal(mat.shape[1])
+    rho /= np.linalg.norm(rho)
+    h = np.abs(np.asarray(mat @ rho, dtype=float).ravel())
+    order = np.argsort(h, kind="stable")
+    hs = h[order]
+    window = 2.0 * tau + 1e-12
+    close = np.flatnonzero(np.diff(hs) <= window)
+    if close.size == 0:
+        return None
+
+    def pair_norms(i, j):
+        ra, rb = mat[i], mat[j]
+        if sp.issparse(mat):
+            sign = 1.0 if float(ra.multiply(rb).sum()) >= 0.0 else -1.0
+            return float(spla.norm(ra - sign * rb)), float(spla.norm(ra + sign * rb))
+        sign = 1.0 if float(ra @ rb) >= 0.0 else -1.0
+        return float(np.linalg.norm(ra - sign * rb)), float(np.linalg.norm(ra + sign * rb))
+
+    start = None
+    for pos in range(close.size):  # runs of consecutive candidates
+        lo = close[pos] if start is None else start
+        if pos + 1 < close.size and close[pos + 1] == close[pos] + 1:
+            start = lo
+            continue
+        start = None
+        run = order[lo:close[pos] + 2]
+        for x in range(len(run)):
+            for y in range(x + 1, len(run)):
+                if hs[lo + y] - hs[lo + x] > window:
+                    break
+                dn, sn = pair_norms(run[x], run[y])
+                if dn <= tau * sn:
+                    a, b = sorted((int(run[x]), int(run[y])))
+                    return [names[a], names[b]]
     return None
 
 

@@ -323,6 +323,27 @@ def test_structural_refusals_on_the_sparse_route_name_goals_and_variables():
         factorize(sp.csr_matrix(twin), np.ones(m), names(n, "v"), names(m, "g"))
 
 
+@pytest.mark.parametrize("sparse", [False, True])
+def test_parallel_columns_found_among_many_and_near_parallel_ones_solved(sparse):
+    rng = np.random.default_rng(9)
+    n = 400
+    a = np.eye(n) + 0.3 * rng.standard_normal((n, n)) * (rng.random((n, n)) < 0.01)
+    twin = a.copy()
+    twin[:, 311] = -2.5 * twin[:, 17]  # a scaled, negated copy: parallel
+    mat = sp.csr_matrix(twin) if sparse else twin
+    with pytest.raises(SingularJacobian, match="'v17', 'v311' cannot be moved independently"):
+        factorize(mat, np.ones(n), names(n, "v"), names(n, "g"), dense_max_entries=0 if sparse else None)
+    # nearly parallel (pair ratio ~5e-10): ill-conditioned, not singular, and the step is exact
+    near = a.copy()
+    near[:, 311] = a[:, 17] + 1e-9 * rng.standard_normal(n)
+    r = rng.standard_normal(n)
+    op = factorize(sp.csr_matrix(near) if sparse else near, np.ones(n), names(n, "v"), names(n, "g"),
+                   residual=r, dense_max_entries=0 if sparse else None)
+    delta = -(op @ r)
+    np.testing.assert_allclose(near @ delta, -r, atol=1e-5 * np.max(np.abs(r)))
+    assert op.conditioning["ratio"] < 1e-8
+
+
 def test_sparse_singular_lu_falls_back_to_lsmr_and_refuses_when_goals_conflict():
     m = n = 600
     a = sp.lil_matrix(sp.identity(n))
