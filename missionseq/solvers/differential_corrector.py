@@ -28,7 +28,9 @@ from missionseq.solvers.errors import SolverError
 from missionseq.solvers.finite_difference import (
     DERIVATIVE_METHODS,
     check_derivative_method,
+    column_groups,
     finite_difference_jacobian,
+    grouped_finite_difference_jacobian,
 )
 from missionseq.solvers.linalg import (
     DEFAULT_RANK_TOLERANCE,
@@ -233,8 +235,10 @@ def solve(
         ``jacobian_structure``) the 1-D array of the values at the structure's positions.
     jacobian_structure : (rows, cols), optional
         Integer arrays of the structural non-zeros of ``J``, fixed for the solve. An analytic
-        ``J`` with a non-zero elsewhere is an error; finite differences (still one perturbation
-        per variable) are reduced to the structure. With it, ``J`` is handled as sparse (so a
+        ``J`` with a non-zero elsewhere is an error. Finite differences use it to perturb
+        columns that share no row together (one evaluation per group, see
+        :func:`~missionseq.solvers.finite_difference.column_groups`; plain sweeps reduced to the
+        structure when grouping would save less than a third). With it, ``J`` is handled as sparse (so a
         large one takes the sparse Newton route of :func:`missionseq.solvers.linalg.factorize`).
     rank_tolerance : float
         In (0, 1], default 1e-14: singular values of the equilibrated Jacobian below this
@@ -264,6 +268,7 @@ def solve(
         raise SolverError(str(exc), "RankTolerance") from None
     sv = scale_variables(variables)
     structure = check_structure(jacobian_structure, tol.size, sv.n)
+    groups = column_groups(structure, tol.size, sv.n) if structure is not None and jacobian is None else None
     goals = tuple(goal_names) if goal_names else tuple(f"goal {i + 1}" for i in range(tol.size))
     run = _Run(residual, sv, goals, m=tol.size)
     rule = CORRECTOR_ALGORITHMS[algorithm]()
@@ -298,6 +303,9 @@ def solve(
             jac = as_jacobian(jacobian(sv.to_user(s)), tol.size, sv.n, structure,
                               names=(goals, sv.names))
             return sv.jacobian_to_scaled(jac)
+        if groups:  # columns sharing no row of the structure are perturbed together
+            return grouped_finite_difference_jacobian(run.evaluate, s, r, sv, derivative_method,
+                                                      run.warn, structure, groups)
         jac = finite_difference_jacobian(run.evaluate, s, r, sv, derivative_method, run.warn)
         if structure is None:
             return jac

@@ -235,9 +235,12 @@ def _dense(jac: np.ndarray, tol, r, variable_names, goal_names, tau) -> StepOper
             "shape": [m, n], "estimated": False}
     # minimum-norm delta of  Sigma_k V_k^T D^-1 delta = U_k^T b:  M = D^-1 V_k = QR,
     # delta = Q R^-T Sigma_k^-1 U_k^T b, so G = Q R^-T Sigma_k^-1 U_k^T and H = G diag(rr w)
-    mmat = vt[:k].T / d[:, None]
-    q, rq = np.linalg.qr(mmat)
-    g = q @ scipy.linalg.solve_triangular(rq.T, (u[:, :k] / s[:k]).T, lower=True)
+    if k == nk:  # M is square and invertible: delta = D V Sigma^-1 U^T b, no QR needed
+        g = (d[:, None] * vt.T) @ (u / s).T
+    else:
+        mmat = vt[:k].T / d[:, None]
+        q, rq = np.linalg.qr(mmat)
+        g = q @ scipy.linalg.solve_triangular(rq.T, (u[:, :k] / s[:k]).T, lower=True)
     h = np.zeros((n, m))
     h[keep] = g * (rr * w)[None, :]
     if k < kmax:

@@ -467,3 +467,69 @@ def test_rank_tolerance_truncates_a_weak_direction():
     trunc = factorize(a, np.full(3, 1e-3), vs, gs, residual=r_ok, rank_tolerance=1e-6)
     assert trunc.conditioning["truncated"] == 1 and trunc.conditioning["rank"] == 2
     np.testing.assert_allclose(-(trunc @ r_ok), -np.linalg.pinv(a, rcond=1e-6) @ r_ok, atol=1e-12)
+
+
+# --- finite differences grouped by a structure (Curtis-Powell-Reid) ---------------------------
+def nonlinear_shooting(segments: int):
+    """Nodes x_0..x_N in R^6, x_{k+1} = Phi_k x_k + 0.01 sin(x_k); x_0 and x_N's first 3 fixed."""
+    rng = np.random.default_rng(42)
+    phis = [np.eye(6) + 0.15 * rng.standard_normal((6, 6)) for _ in range(segments)]
+    x0_true = rng.standard_normal(6)
+    truth = [x0_true]
+    for phi in phis:
+        truth.append(phi @ truth[-1] + 0.01 * np.sin(truth[-1]))
+    truth = np.concatenate(truth)
+
+    def residual(z):
+        x = z.reshape(segments + 1, 6)
+        out = [x[0, :3] - truth[:3]]
+        out += [x[k + 1] - phis[k] @ x[k] - 0.01 * np.sin(x[k]) for k in range(segments)]
+        out.append(x[segments, :3] - truth[6 * segments:6 * segments + 3])
+        return np.concatenate(out)
+
+    rows, cols = [np.arange(3)], [np.arange(3)]
+    for k in range(segments):
+        r, c = np.meshgrid(3 + 6 * k + np.arange(6), 6 * k + np.arange(12), indexing="ij")
+        rows.append(r.ravel())
+        cols.append(c.ravel())
+    rows.append(3 + 6 * segments + np.arange(3))
+    cols.append(6 * segments + np.arange(3))
+    structure = (np.concatenate(rows), np.concatenate(cols))
+    return truth, residual, structure
+
+
+@pytest.mark.parametrize("method,per_group", [("ForwardDifference", 1), ("CentralDifference", 2)])
+def test_grouped_finite_differences_equal_plain_ones_with_far_fewer_passes(method, per_group):
+    segments = 25
+    truth, residual, structure = nonlinear_shooting(segments)
+    n = truth.size  # 156 variables, 156 goals
+    rng = np.random.default_rng(1)
+    start = truth + 1e-2 * rng.standard_normal(n)
+    vs = [VarySpec(f"v{i}", start[i], perturbation=1e-6) for i in range(n)]
+    tol = np.full(n, 1e-10)
+    grouped = solve(residual, vs, tol, derivative_method=method, jacobian_structure=structure)
+    plain = solve(residual, vs, tol, derivative_method=method)
+    assert grouped.success and plain.success and grouped.nit == plain.nit
+    np.testing.assert_allclose(grouped.x, truth, atol=1e-9)
+    # the same perturbations read from grouped passes: identical derivatives at the structure
+    g0 = grouped.history[0].jacobian.toarray()
+    p0 = plain.history[0].jacobian
+    mask = np.zeros_like(p0, dtype=bool)
+    mask[structure] = True
+    np.testing.assert_array_equal(g0[mask], p0[mask])
+    assert np.all(p0[~mask] == 0.0) and np.all(g0[~mask] == 0.0)
+    # 12 columns touch each continuity row (nodes k and k+1): 12 groups instead of 156 variables
+    from missionseq.solvers.finite_difference import column_groups
+    groups = column_groups(structure, n, n)
+    assert len(groups) == 12
+    corrections = grouped.nit - 1
+    assert grouped.nfev == grouped.nit + corrections * per_group * 12
+    assert plain.nfev == plain.nit + corrections * per_group * n
+
+
+def test_grouping_is_skipped_when_it_saves_little():
+    from missionseq.solvers.finite_difference import column_groups
+    rows, cols = np.nonzero(np.ones((3, 4)))
+    assert column_groups((rows, cols), 3, 4) is None  # dense: every column in its own group
+    rows, cols = np.arange(5), np.arange(5)
+    assert [g.tolist() for g in column_groups((rows, cols), 5, 5)] == [[0, 1, 2, 3, 4]]
