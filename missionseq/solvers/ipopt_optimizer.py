@@ -165,8 +165,6 @@ class _IpoptProblem:
         self.nlp = None
         self.structure = structure
         self.constraint_names = tuple(constraint_names)
-        if structure is not None:  # cyipopt looks the callback up with getattr: only when given
-            self.jacobianstructure = lambda: structure
         self._derivs: "OrderedDict[bytes, tuple[np.ndarray, np.ndarray]]" = OrderedDict()
 
     def warn(self, text: str) -> None:
@@ -221,6 +219,13 @@ class _IpoptProblem:
 
     def gradient(self, s):
         return self._derivatives(s)[0]
+
+    def jacobianstructure(self):
+        """The declared (rows, cols), or the dense row-major pattern ``jacobian()`` then returns."""
+        if self.structure is not None:
+            return self.structure
+        m, n = self.evals.m, self.sv.n
+        return np.repeat(np.arange(m), n), np.tile(np.arange(n), m)
 
     def jacobian(self, s):
         return self._derivatives(s)[1]
