@@ -82,8 +82,9 @@ def check_rank_tolerance(value: float) -> float:
 class StepOperator:
     """The Newton step of one Jacobian: ``delta = -(op @ r)`` in scaled variables.
 
-    ``op @ r`` applies ``H`` (dense: an explicit ``n x m`` matrix; sparse: the LU factors or
-    LSMR). ``conditioning`` describes the factorisation (see :func:`factorize`).
+    ``op @ r`` applies ``H`` (dense: the explicit ``n x m`` matrix plus one step of iterative
+    refinement, ``y += H (r - J y)``; sparse: the LU factors or LSMR). ``conditioning`` describes
+    the factorisation (see :func:`factorize`).
     """
 
     n: int
@@ -95,8 +96,9 @@ class StepOperator:
 
     def __matmul__(self, r: np.ndarray) -> np.ndarray:
         r = np.asarray(r, dtype=float)
-        if self._h is not None:
-            return self._h @ r
+        if self._h is not None:  # one step of iterative refinement: y += H (r - J y)
+            y = self._h @ r
+            return y + self._h @ (r - self._jac @ y)
         return self._apply(r)
 
     def matrix(self) -> np.ndarray:

@@ -265,6 +265,40 @@ def test_ill_conditioned_multiple_shooting_solves_to_its_tolerances(route, monke
     np.testing.assert_allclose(res.x, truth, rtol=1e-9, atol=1e-9)
 
 
+@pytest.mark.parametrize("shape", ["under", "over"])
+def test_ill_conditioned_non_square_steps_agree_dense_and_sparse(shape):
+    truth, residual, jacobian, tol = flyby_chain()
+    jac = jacobian(truth)
+    if shape == "under":  # drop the final boundary goal: minimum-norm step
+        jac, tol = jac[:-1], tol[:-1]
+    else:  # one more goal on a node: weighted least squares
+        extra = np.zeros((1, jac.shape[1]))
+        extra[0, 4] = 1.0
+        jac, tol = np.vstack([jac, extra]), np.append(tol, 1e-9)
+    m, n = jac.shape
+    r = 1e3 * tol * np.random.default_rng(4).standard_normal(m)
+    dense = factorize(jac, tol, names(n, "v"), names(m, "g"), residual=r)
+    sparse = factorize(sp.csr_matrix(jac), tol, names(n, "v"), names(m, "g"), residual=r, dense_max_entries=0)
+    d, s_ = -(dense @ r), -(sparse @ r)
+    assert sparse.conditioning["method"] == "sparse-augmented" and sparse.conditioning["fallback"] is None
+    if shape == "under":
+        assert dense.conditioning["ratio"] < 1e-10
+        # both meet the linear model far inside the tolerances, and agree to the conditioning
+        assert np.max(np.abs(jac @ d + r) / tol) < 1e-6 and np.max(np.abs(jac @ s_ + r) / tol) < 1e-6
+        np.testing.assert_allclose(s_, d, rtol=0, atol=1e-6 * np.max(np.abs(d)))
+    else:
+        np.testing.assert_allclose(s_, d, rtol=0, atol=1e-12 * np.max(np.abs(d)))
+        # numpy's lstsq on the unequilibrated W J agrees to its own accuracy (3e-9 here) and satisfies
+        # the normal equations no better than the equilibrated step does
+        ref = weighted_lstsq(jac, tol, r)
+        np.testing.assert_allclose(d, ref, rtol=0, atol=1e-8 * np.max(np.abs(d)))
+        wj = jac / tol[:, None]
+
+        def normal_eq(x):
+            return np.max(np.abs(wj.T @ (wj @ x + r / tol))) / np.max(np.abs(wj.T @ (r / tol)))
+        assert normal_eq(d) <= max(normal_eq(ref), 1e-12)
+
+
 def test_dense_conditioning_is_the_svd_of_the_weighted_equilibrated_jacobian():
     truth, residual, jacobian, tol = flyby_chain()
     jac = jacobian(truth)
