@@ -238,8 +238,9 @@ def solve(
         ``J`` with a non-zero elsewhere is an error. Finite differences use it to perturb
         columns that share no row together (one evaluation per group, see
         :func:`~missionseq.solvers.finite_difference.column_groups`; plain sweeps reduced to the
-        structure when grouping would save less than a third). With it, ``J`` is handled as sparse (so a
-        large one takes the sparse Newton route of :func:`missionseq.solvers.linalg.factorize`).
+        structure when grouping would save less than a third). With it, ``J`` is handled as
+        sparse (so a large one takes the sparse Newton route of
+        :func:`missionseq.solvers.linalg.factorize`).
     rank_tolerance : float
         In (0, 1], default 1e-14: singular values of the equilibrated Jacobian below this
         fraction of the largest are truncated (DifferentialCorrector ``RankTolerance``).
@@ -250,8 +251,9 @@ def solve(
     -------
     SolveResult
         ``success`` False (with status and history) when the goals were not met; ``x`` is the last
-        nominal point; ``conditioning`` describes the last factorised Jacobian. The last call of ``residual`` is not necessarily at ``x`` (it is for
-        converged and max-iteration results); re-run the body at ``x`` to leave the state there.
+        nominal point; ``conditioning`` describes the last factorised Jacobian. The last call of
+        ``residual`` is not necessarily at ``x`` (it is for converged and max-iteration results);
+        re-run the body at ``x`` to leave the state there.
 
     Raises
     ------
@@ -268,7 +270,9 @@ def solve(
         raise SolverError(str(exc), "RankTolerance") from None
     sv = scale_variables(variables)
     structure = check_structure(jacobian_structure, tol.size, sv.n)
-    groups = column_groups(structure, tol.size, sv.n) if structure is not None and jacobian is None else None
+    groups = None
+    if structure is not None and jacobian is None:
+        groups = column_groups(structure, tol.size, sv.n)
     goals = tuple(goal_names) if goal_names else tuple(f"goal {i + 1}" for i in range(tol.size))
     run = _Run(residual, sv, goals, m=tol.size)
     rule = CORRECTOR_ALGORITHMS[algorithm]()

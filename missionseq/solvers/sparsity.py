@@ -73,7 +73,7 @@ def as_jacobian(raw, m: int, n: int, structure, what: str = "the jacobian functi
         rows, cols = structure
         if arr.ndim == 1 and arr.shape == rows.shape and not (arr.shape == (n,) and m == 1):
             return sp.csc_matrix((arr, (rows, cols)), shape=(m, n))
-        arr = np.atleast_2d(arr) if m == 1 and arr.ndim == 1 else arr
+        arr = np.atleast_2d(arr) if m == 1 and arr.ndim < 2 else arr
         if arr.shape != (m, n):
             raise SolverError(f"{what} returned shape {arr.shape}; expected ({m}, {n}) or the "
                               f"{rows.size} values of jacobian_structure")
@@ -82,7 +82,7 @@ def as_jacobian(raw, m: int, n: int, structure, what: str = "the jacobian functi
         bad_r, bad_c = np.nonzero(mask & (arr != 0.0))
         _outside(bad_r, bad_c, None, m, n, what, names)
         return sp.csc_matrix((arr[rows, cols], (rows, cols)), shape=(m, n))
-    arr = np.atleast_2d(arr) if m == 1 and arr.ndim == 1 else arr
+    arr = np.atleast_2d(arr) if m == 1 and arr.ndim < 2 else arr
     if arr.shape != (m, n):
         raise SolverError(f"{what} returned shape {arr.shape}; expected ({m}, {n})")
     return arr
