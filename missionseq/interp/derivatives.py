@@ -227,19 +227,26 @@ class AnalyticDerivatives:
         self._fd = {key: J}
         return J
 
-    def jacobian(self, achieves: list):
-        """``jacobian(x) -> (m, n)``: d(achieved - desired)/dx of ``achieves``."""
+    def jacobian(self, achieves: list, sparse: bool = False):
+        """``jacobian(x) -> (m, n)``: d(achieved - desired)/dx of ``achieves``; a
+        ``scipy.sparse.csr_matrix`` of the pass's structural nonzeros when ``sparse`` (the
+        corrector's sparse Newton step takes it without forming the dense matrix)."""
         n = len(self.plan.varies)
 
         def jac(x):
             t = self._tangent(x)
             if t is None:
                 return self._finite_difference(x, achieves, [], False)
+            if sparse:
+                return _csr([t.rows[a] for a in achieves], [t.masks[a] for a in achieves], n)
             return np.array([t.rows[a] for a in achieves]).reshape(len(achieves), n)
         return jac
 
-    def gradient(self, constraints: list, has_objective: bool):
-        """``gradient(x) -> (grad f (n,), jac g (m, n))`` of an Optimize body."""
+    def gradient(self, constraints: list, has_objective: bool, structure=None):
+        """``gradient(x) -> (grad f (n,), jac g)`` of an Optimize body: ``jac g`` dense (m, n), or,
+        with ``structure = (rows, cols)`` (fixed for the solve, IPOPT's ``jacobianstructure``), the
+        values at those positions (a structural nonzero outside it — a pass whose branches changed
+        the pattern — is warned about once and left out)."""
         n = len(self.plan.varies)
 
         def grad(x):
@@ -247,11 +254,27 @@ class AnalyticDerivatives:
             if t is None:
                 J = self._finite_difference(x, [], constraints, has_objective)
                 gf = J[-1] if has_objective else np.zeros(n)
-                return gf, (J[:-1] if has_objective else J).reshape(len(constraints), n)
-            gf = t.objective if (has_objective and t.objective is not None) else np.zeros(n)
-            jg = np.array([t.rows[c] for c in constraints]).reshape(len(constraints), n)
+                jg = (J[:-1] if has_objective else J).reshape(len(constraints), n)
+            else:
+                gf = t.objective if (has_objective and t.objective is not None) else np.zeros(n)
+                jg = np.array([t.rows[c] for c in constraints]).reshape(len(constraints), n)
+                if structure is not None:
+                    inside = np.zeros((len(constraints), n), dtype=bool)
+                    inside[structure] = True
+                    masks = np.array([t.masks[c] for c in constraints]).reshape(len(constraints), n)
+                    if np.any(masks & ~inside & (jg != 0.0)):
+                        self._structure_warning()
+            if structure is not None:
+                return gf, np.asarray(jg)[structure]
             return gf, jg
         return grad
+
+    def _structure_warning(self) -> None:
+        text = (f"{self.s.span}: warning[W404]: {self.s.kind} {self.s.label or self.s.solver}: a pass depends on "
+                "Vary values outside the Jacobian structure found at the initial guess (a branch changed); "
+                "those derivatives are left out of IPOPT's sparse Jacobian")
+        if text not in self.ex.ctx.warnings:
+            self.ex.ctx.warnings.append(text)
 
     def structure(self, nodes: list, x=None) -> tuple[np.ndarray, np.ndarray]:
         """``(rows, cols)`` of the structural nonzeros of the Jacobian of ``nodes`` (Achieves or
@@ -276,6 +299,19 @@ class AnalyticDerivatives:
             return None
         r, _ = self.structure(nodes)
         return r.size / (len(nodes) * max(len(self.plan.varies), 1))
+
+
+def _csr(rows: list, masks: list, n: int):
+    """Sparse (m, n) matrix of the structural nonzeros of dense ``rows`` (patterns ``masks``)."""
+    from scipy.sparse import csr_matrix
+
+    m = len(rows)
+    if m == 0:
+        return csr_matrix((0, n))
+    R = np.asarray(rows, dtype=float).reshape(m, n)
+    M = np.asarray(masks, dtype=bool).reshape(m, n)
+    i, j = np.nonzero(M)
+    return csr_matrix((R[i, j], (i, j)), shape=(m, n))
 
 
 def analytic_for(ex, s: A.SolverBlock, method: str, run_pass, specs=None) -> tuple[AnalyticDerivatives | None, str]:

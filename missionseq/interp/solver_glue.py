@@ -187,6 +187,8 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         density = analytic.density(nodes)
         if density is not None:
             entry["jacobian_density"] = density
+    if getattr(result, "conditioning", None) is not None:  # the corrector's last Newton step
+        entry["conditioning"] = dict(result.conditioning)
     if s.kind == "Optimize":
         entry["ipopt_options"] = {k: (v if isinstance(v, (int, float, str)) else str(v))
                                   for k, v in dict(result.options).items()}
@@ -277,8 +279,8 @@ def _target(ex, s, specs, run_pass):
 
     result = solve(residual, specs, tolerances, goal_names=_unique([_named(a, a.goal) for a in achieves]),
                    algorithm=str(dc["Algorithm"]), derivative_method=method,
-                   max_iterations=int(dc["MaximumIterations"]),
-                   jacobian=None if analytic is None else analytic.jacobian(achieves))
+                   max_iterations=int(dc["MaximumIterations"]), rank_tolerance=float(dc["RankTolerance"]),
+                   jacobian=None if analytic is None else analytic.jacobian(achieves, sparse=True))
     return result, _target_goals(ex, s), analytic
 
 
@@ -350,10 +352,14 @@ def _optimize(ex, s, specs, run_pass):
         return (p.objective if has_objective else 0.0), np.array([p.constraints[c] for c in constraints])
 
     analytic, method = analytic_for(ex, s, derivative_method_for(otype, fields), run_pass, specs)
+    structure = None
+    if analytic is not None and constraints:  # IPOPT's jacobianstructure, from a tangent pass at the guess
+        structure = analytic.structure(constraints, np.array([sp.x0 for sp in specs]))
     result = optimize(evaluate, specs, [c.op for c in constraints], np.zeros(len(constraints)),
                       constraint_names=_unique([_constraint_name(c) for c in constraints]),
                       derivative_method=method, options=options,
-                      gradient=None if analytic is None else analytic.gradient(constraints, has_objective))
+                      gradient=None if analytic is None else analytic.gradient(constraints, has_objective, structure),
+                      jacobian_structure=structure)
     return result, _optimize_goals(ex, s), analytic
 
 
