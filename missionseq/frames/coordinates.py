@@ -26,6 +26,7 @@ GMAT details reproduced (sources in nasa/GMAT ``src/base``):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Callable, Literal, Mapping, Protocol, Union
 
 import numpy as np
@@ -168,12 +169,17 @@ def default_coordinate_systems() -> dict[str, CoordinateSystemSpec]:
     ``EarthICRF`` has ICRF axes, identical to MJ2000Eq in this project (GMAT distinguishes them by
     the ~23 mas frame bias of FK5 vs ICRF; DE axes are ICRF and are used as MJ2000Eq).
     """
-    return {
-        "EarthMJ2000Eq": CoordinateSystemSpec("EarthMJ2000Eq", "Earth", "MJ2000Eq"),
-        "EarthMJ2000Ec": CoordinateSystemSpec("EarthMJ2000Ec", "Earth", "MJ2000Ec"),
-        "EarthFixed": CoordinateSystemSpec("EarthFixed", "Earth", "BodyFixed"),
-        "EarthICRF": CoordinateSystemSpec("EarthICRF", "Earth", "ICRF"),
-    }
+    return dict(_DEFAULT_SYSTEMS)
+
+
+#: The specs behind :func:`default_coordinate_systems`, built once (they are frozen; resolving a
+#: name is on the path of every parameter read and used to build four new specs each time).
+_DEFAULT_SYSTEMS: Mapping[str, CoordinateSystemSpec] = MappingProxyType({
+    "EarthMJ2000Eq": CoordinateSystemSpec("EarthMJ2000Eq", "Earth", "MJ2000Eq"),
+    "EarthMJ2000Ec": CoordinateSystemSpec("EarthMJ2000Ec", "Earth", "MJ2000Ec"),
+    "EarthFixed": CoordinateSystemSpec("EarthFixed", "Earth", "BodyFixed"),
+    "EarthICRF": CoordinateSystemSpec("EarthICRF", "Earth", "ICRF"),
+})
 
 
 @dataclass(frozen=True)
@@ -209,9 +215,9 @@ class FrameContext:
             return cs
         if cs in self.systems:
             return self.systems[cs]
-        defaults = default_coordinate_systems()
-        if cs in defaults:
-            return defaults[cs]
+        spec = _DEFAULT_SYSTEMS.get(cs)
+        if spec is not None:
+            return spec
         raise FrameError(f"unknown coordinate system {cs!r}")
 
     def is_body(self, name: str) -> bool:

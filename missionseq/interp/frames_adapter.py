@@ -101,6 +101,7 @@ class FrameService:
         self._ephem = None
         self._states: Mapping[str, object] = {}
         self._world = None
+        self._internal: dict[str, bool] = {}
         self.ctx = self._build_context()
 
     def __getstate__(self) -> dict:
@@ -199,6 +200,18 @@ class FrameService:
 
     def is_body(self, name: str) -> bool:
         return name in self.constants
+
+    def is_internal(self, cs: str) -> bool:
+        """True when the name ``cs`` resolves to the internal frame's own spec (a transformation
+        between them is the identity, so states are read and set as they are)."""
+        known = self._internal.get(cs)
+        if known is None:
+            try:
+                known = self.ctx.system(cs) == self.ctx.system(EARTH_FRAME)
+            except FrameError:
+                return False
+            self._internal[cs] = known
+        return known
 
     def origin_mu(self, cs: str) -> float:
         """μ (km³/s²) of the origin of ``cs``; ValueError unless the origin is a celestial body."""

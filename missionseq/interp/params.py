@@ -88,6 +88,8 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         return sc.total_mass
     if name in ("DryMass", "Cr", "Cd", "SRPArea", "DragArea"):
         return read(ParamRef("field", ref.owner, "Spacecraft", name), world, frames)
+    if name in _CART and frames.is_internal(ref.dep):  # the internal frame: no transformation
+        return float(sc.rv[_CART[name]])
     try:
         return float(orbit_values(ref, np.array([sc.epoch]), sc.rv[None, :], frames)[0])
     except ArithmeticError as exc:  # e.g. a Keplerian element of a parabolic orbit
@@ -122,6 +124,11 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
             world.fields[(hardware_key(ref.owner, ref.sub), ref.name)] = float(value)
     elif k == "sc" and ref.name in _CART:
         sc = world.spacecraft[ref.owner]
+        if frames.is_internal(ref.dep):  # the internal frame: no transformation
+            rv = np.array(sc.rv, dtype=float)
+            rv[_CART[ref.name]] = float(value)
+            sc.rv = rv
+            return
         local = frames.from_internal(sc.rv, sc.epoch, ref.dep).copy()
         local[_CART[ref.name]] = float(value)
         sc.rv = frames.to_internal(local, sc.epoch, ref.dep)

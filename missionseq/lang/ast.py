@@ -13,13 +13,42 @@ from typing import Union
 
 from missionseq.lang.span import Span
 
+
+class _Node:
+    """Base of the AST nodes: a slot for the cached hash (see :func:`_node`)."""
+
+    __slots__ = ("_hash",)
+
+
+def _node(cls):
+    """``@dataclass(frozen=True, slots=True)`` whose structural hash is computed once per node.
+
+    The checker's tables (``refs``, ``calls``), the expression compiler's cache and the solver
+    passes key dicts by node; the generated hash walked the whole subtree on every lookup
+    (millions of calls in one re-plan). Equality stays structural and the hash is the same value,
+    kept in a slot that is neither compared nor pickled (string hashes differ between processes).
+    """
+    cls = dataclass(frozen=True, slots=True)(cls)
+    structural = cls.__hash__
+
+    def __hash__(self):
+        try:
+            return self._hash
+        except AttributeError:
+            h = structural(self)
+            object.__setattr__(self, "_hash", h)
+            return h
+
+    cls.__hash__ = __hash__
+    return cls
+
 # --------------------------------------------------------------------------------------------
 # Expressions
 # --------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Number:
+@_node
+class Number(_Node):
     """A numeric literal (always a float; ``text`` keeps the source spelling)."""
 
     value: float
@@ -27,16 +56,16 @@ class Number:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class String:
+@_node
+class String(_Node):
     """A single-quoted string literal (GMAT strings have no escapes)."""
 
     value: str
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Bool:
+@_node
+class Bool(_Node):
     """``true``/``false``/``On``/``Off`` in any case."""
 
     value: bool
@@ -44,8 +73,8 @@ class Bool:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Name:
+@_node
+class Name(_Node):
     """A possibly dotted name: ``Sat``, ``Sat.X``, ``Sat.EarthMJ2000Eq.VX``, ``FM.GravityField.Earth.Degree``.
 
     ``part_spans`` has one span per part, so a diagnostic can underline the part that is wrong.
@@ -60,8 +89,8 @@ class Name:
         return ".".join(self.parts)
 
 
-@dataclass(frozen=True, slots=True)
-class Call:
+@_node
+class Call(_Node):
     """``f(a, b)``: a function call *or* an array element ``A(1, 2)``; the checker decides which.
 
     ``func`` is a :class:`Name` (``Sat.Thruster1.ThrustDirection1`` is never called, but
@@ -73,8 +102,8 @@ class Call:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Matrix:
+@_node
+class Matrix(_Node):
     """A bracketed numeric array: ``[1 2 3]`` (one row), ``[1, 2; 3, 4]`` (rows split by ``;``).
 
     In the mission section the elements may be expressions.
@@ -84,16 +113,16 @@ class Matrix:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class ListLit:
+@_node
+class ListLit(_Node):
     """A brace list: ``{Earth, Luna}`` or ``{'a', 'b'}``."""
 
     items: tuple["Expr", ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Unary:
+@_node
+class Unary(_Node):
     """``-x`` or ``+x``."""
 
     op: str
@@ -101,8 +130,8 @@ class Unary:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Binary:
+@_node
+class Binary(_Node):
     """Arithmetic ``+ - * / ^``."""
 
     op: str
@@ -111,16 +140,16 @@ class Binary:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Transpose:
+@_node
+class Transpose(_Node):
     """Postfix ``'``."""
 
     operand: "Expr"
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Compare:
+@_node
+class Compare(_Node):
     """``< <= > >= == ~=`` between two expressions (conditions only)."""
 
     op: str
@@ -129,8 +158,8 @@ class Compare:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Logical:
+@_node
+class Logical(_Node):
     """``&`` / ``|`` between conditions (``&`` binds tighter, as in GMAT)."""
 
     op: str
@@ -147,8 +176,8 @@ Cond = Union[Compare, Logical]
 # --------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class CreatedName:
+@_node
+class CreatedName(_Node):
     """One name in a ``Create``; ``dims`` for ``Create Array A[3, 1]`` (else empty)."""
 
     name: str
@@ -156,8 +185,8 @@ class CreatedName:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Create:
+@_node
+class Create(_Node):
     """``Create Spacecraft Sat Sat2``."""
 
     type_name: str
@@ -166,8 +195,8 @@ class Create:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class FieldAssign:
+@_node
+class FieldAssign(_Node):
     """A resource-section assignment ``Sat.SMA = 7000`` (value is a literal, list, matrix or name).
 
     ``value`` may be a :class:`Unary` minus on a number; anything else non-literal is reported by
@@ -186,8 +215,8 @@ class FieldAssign:
 # --------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Option:
+@_node
+class Option(_Node):
     """``Name = value`` inside a ``{...}`` option list (``{Tolerance = 0.1}``, ``{SolveMode = Solve}``)."""
 
     name: str
@@ -195,8 +224,8 @@ class Option:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Assign:
+@_node
+class Assign(_Node):
     """Mission-section assignment; ``target`` is a :class:`Name` or a :class:`Call` (``A(1,2) = 3``)."""
 
     target: Union[Name, Call]
@@ -204,8 +233,8 @@ class Assign:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class StopCondition:
+@_node
+class StopCondition(_Node):
     """``Sat.ElapsedSecs = 100`` or ``Sat.Periapsis`` (``value`` is None) inside Propagate braces."""
 
     param: Name
@@ -213,8 +242,8 @@ class StopCondition:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class PropGroup:
+@_node
+class PropGroup(_Node):
     """``Prop(Sat1, Sat2)``: a propagator and the spacecraft it moves."""
 
     propagator: str
@@ -223,8 +252,8 @@ class PropGroup:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Propagate:
+@_node
+class Propagate(_Node):
     """``Propagate ['label'] [BackProp|Synchronized] Prop(Sat) ... {stops}``.
 
     ``backprop`` applies to every group (GMAT puts the keyword before the first group).
@@ -240,8 +269,8 @@ class Propagate:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Maneuver:
+@_node
+class Maneuver(_Node):
     """``Maneuver ['label'] Burn(Sat)``."""
 
     label: str | None
@@ -251,8 +280,8 @@ class Maneuver:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class FiniteBurnToggle:
+@_node
+class FiniteBurnToggle(_Node):
     """``BeginFiniteBurn Burn(Sat)`` (``begin`` True) or ``EndFiniteBurn Burn(Sat)``."""
 
     label: str | None
@@ -263,8 +292,8 @@ class FiniteBurnToggle:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Vary:
+@_node
+class Vary(_Node):
     """``Vary ['label'] Solver(target = initial, {Perturbation = ..., Lower = ..., ...})``.
 
     ``initial`` is None for ``Vary DC(Burn.Element1)`` (start from the current value).
@@ -279,8 +308,8 @@ class Vary:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Achieve:
+@_node
+class Achieve(_Node):
     """``Achieve ['label'] Solver(Sat.RMAG = 42164, {Tolerance = 0.1})``."""
 
     label: str | None
@@ -292,8 +321,8 @@ class Achieve:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Minimize:
+@_node
+class Minimize(_Node):
     """``Minimize ['label'] Solver(objective)``."""
 
     label: str | None
@@ -303,8 +332,8 @@ class Minimize:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class NonlinearConstraint:
+@_node
+class NonlinearConstraint(_Node):
     """``NonlinearConstraint ['label'] Solver(lhs <= rhs)`` with ``op`` one of ``= <= >=``."""
 
     label: str | None
@@ -317,8 +346,8 @@ class NonlinearConstraint:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Report:
+@_node
+class Report(_Node):
     """``Report ['label'] ReportFileName item item ...``."""
 
     label: str | None
@@ -328,8 +357,8 @@ class Report:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Toggle:
+@_node
+class Toggle(_Node):
     """``Toggle ['label'] Sub1 Sub2 On|Off``."""
 
     label: str | None
@@ -338,16 +367,16 @@ class Toggle:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Stop:
+@_node
+class Stop(_Node):
     """``Stop``: end the mission here (success)."""
 
     label: str | None
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class RunCovarianceAnalysis:
+@_node
+class RunCovarianceAnalysis(_Node):
     """``RunCovarianceAnalysis ['label'] Estimator`` (extension): the formal orbit-determination
     covariance of a ``BatchEstimator``'s simulated tracking, stored in the spacecraft's
     ``OrbitErrorCovariance``."""
@@ -358,8 +387,8 @@ class RunCovarianceAnalysis:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class OtherCommand:
+@_node
+class OtherCommand(_Node):
     """A command the language accepts but the engine does not model (``PenUp``, ``MarkPoint``,
     ``ClearPlot``, ...): the checker warns (plot-only) or errors (cannot execute)."""
 
@@ -369,8 +398,8 @@ class OtherCommand:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class IfBlock:
+@_node
+class IfBlock(_Node):
     """``If cond ... [Else ...] EndIf``."""
 
     label: str | None
@@ -380,16 +409,16 @@ class IfBlock:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class WhileBlock:
+@_node
+class WhileBlock(_Node):
     label: str | None
     condition: Cond
     body: tuple["Stmt", ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class ForBlock:
+@_node
+class ForBlock(_Node):
     """``For I = start:end`` or ``For I = start:step:end`` (inclusive end, as in GMAT)."""
 
     label: str | None
@@ -401,8 +430,8 @@ class ForBlock:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class SolverBlock:
+@_node
+class SolverBlock(_Node):
     """``Target ['label'] DC {SolveMode = Solve, ExitMode = ...} ... EndTarget`` (kind "Target")
     or the same for ``Optimize`` (kind "Optimize")."""
 
@@ -415,8 +444,8 @@ class SolverBlock:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class ScriptBlock:
+@_node
+class ScriptBlock(_Node):
     """``BeginScript ... EndScript``: a grouping of commands (GMAT's GUI grouping)."""
 
     label: str | None
@@ -424,8 +453,8 @@ class ScriptBlock:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class AnalyzeBlock:
+@_node
+class AnalyzeBlock(_Node):
     """Extension: ``Analyze ['label'] Method1 Method2 (Sat) {Outputs = {...}, ...} ... EndAnalyze``.
 
     Runs ``body`` once per sample drawn from the spacecraft's covariance, for each covariance
@@ -465,8 +494,8 @@ Stmt = Union[
 ResourceStmt = Union[Create, FieldAssign]
 
 
-@dataclass(frozen=True, slots=True)
-class Script:
+@_node
+class Script(_Node):
     """A whole parsed script: resource statements, then the mission sequence.
 
     ``files`` lists every file read (the main one first, then includes), for diagnostics.

@@ -192,6 +192,28 @@ def _is_strings(value) -> bool:
 
 
 # ------------------------------------------------------------------------------ API
+#: Results of scalar conversions with the default leap-second table, by (value, format[, decimals]):
+#: a solver pass converts the same stopping epochs (``T0 + 9``) every time, and one conversion
+#: costs four ``erfa.dtdb`` series. The functions are pure, so a hit returns the same float.
+_MEMO_TO: dict = {}
+_MEMO_FROM: dict = {}
+_MEMO_SIZE = 4096
+
+
+def _memo_key(value, fmt, *extra):
+    """Key of a memoizable scalar call (a finite float; None otherwise)."""
+    if isinstance(value, float) and value == value and abs(value) != float("inf") and isinstance(fmt, str):
+        return (float(value), fmt) + extra
+    return None
+
+
+def _remember(memo: dict, key, result):
+    if len(memo) >= _MEMO_SIZE:
+        memo.clear()
+    memo[key] = result
+    return result
+
+
 def to_tdb(value, fmt: str, leap: LeapSecondTable | None = None):
     """Convert an epoch in GMAT format ``fmt`` to TDB seconds past J2000.
 
@@ -217,6 +239,16 @@ def to_tdb(value, fmt: str, leap: LeapSecondTable | None = None):
     TimeRangeError
         UTC epoch before 1961-01-01 (start of the leap-second table).
     """
+    key = _memo_key(value, fmt) if leap is None else None
+    if key is not None:
+        hit = _MEMO_TO.get(key)
+        if hit is not None:
+            return hit
+        return _remember(_MEMO_TO, key, _to_tdb(value, fmt, None))
+    return _to_tdb(value, fmt, leap)
+
+
+def _to_tdb(value, fmt: str, leap: LeapSecondTable | None):
     leap = leap or default_leap_seconds()
     scale, rep = parse_format(fmt)
     scalar = np.ndim(value) == 0
@@ -274,6 +306,16 @@ def from_tdb(t, fmt: str, decimals: int = 3, leap: LeapSecondTable | None = None
     float, str, ndarray or list of str
         ModJulian value(s) (GMAT: JD - 2430000.0) or Gregorian text(s).
     """
+    key = _memo_key(t, fmt, decimals) if leap is None else None
+    if key is not None:
+        hit = _MEMO_FROM.get(key)
+        if hit is not None:
+            return hit
+        return _remember(_MEMO_FROM, key, _from_tdb(t, fmt, decimals, None))
+    return _from_tdb(t, fmt, decimals, leap)
+
+
+def _from_tdb(t, fmt: str, decimals: int, leap: LeapSecondTable | None):
     leap = leap or default_leap_seconds()
     scale, rep = parse_format(fmt)
     scalar = np.ndim(t) == 0
