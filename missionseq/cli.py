@@ -26,7 +26,13 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", type=Path, default=None, help="output folder (default output/<script stem>/)")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
     r.add_argument("--workers", type=int, default=None,
-                   help="worker processes for Analyze samples (a local pool; with --dask local, the cluster size)")
+                   help="worker processes for Analyze samples (a local pool; with --dask local, the cluster size). "
+                        "Small analyses still run in this process, where a pool's start-up would cost more than "
+                        "it saves: a UnscentedTransform or LinearCovariance of at most 13 points (2n+1, n=6) and "
+                        "any method with fewer points than workers (see --parallel-small)")
+    r.add_argument("--parallel-small", action="store_true",
+                   help="send small analyses to the workers too (run.json's analyses entries record the executor "
+                        "each method used)")
     r.add_argument("--dask", default=None, metavar="ADDRESS",
                    help="run covariance samples on a Dask scheduler at ADDRESS ('local' starts a LocalCluster)")
     r.add_argument("--resume", action="store_true", help="continue an interrupted analysis from its results store")
@@ -97,12 +103,13 @@ def _analysis_options(args):
     if args.workers is not None and args.workers < 1:
         print("error: --workers must be at least 1", file=sys.stderr)
         return None
+    small = args.parallel_small
     if args.dask is not None:
         workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 4))
-        return AnalysisOptions("dask", workers, args.dask, args.resume)
+        return AnalysisOptions("dask", workers, args.dask, args.resume, parallel_small=small)
     if args.workers is not None and args.workers > 1:
-        return AnalysisOptions("process", args.workers, None, args.resume)
-    return AnalysisOptions("serial", 1, None, args.resume)
+        return AnalysisOptions("process", args.workers, None, args.resume, parallel_small=small)
+    return AnalysisOptions("serial", 1, None, args.resume, parallel_small=small)
 
 
 def _summary(results: dict, out: Path) -> None:

@@ -64,6 +64,9 @@ class AnalysisOptions:
         Continue from ``<out>/analysis.sqlite``; without it an existing store is replaced.
     plots : bool
         Draw the input, output and convergence plots.
+    parallel_small : bool
+        Send small analyses to the workers too (see :func:`executor_for`); by default they run
+        in this process.
     """
 
     executor: str = "serial"
@@ -71,6 +74,41 @@ class AnalysisOptions:
     dask_address: str | None = None
     resume: bool = False
     plots: bool = True
+    parallel_small: bool = False
+
+
+#: A sigma-point set (UT, 2n + 1 points) or finite-difference stencil (LC, n + 1 or 2n + 1) of at
+#: most this many points runs in this process: 2n + 1 for the n = 6 state of a spacecraft.
+SMALL_ANALYSIS_POINTS = 13
+
+
+def method_points(typ: str, v, n: int) -> int:
+    """Black-box calls of a covariance method resource of type ``typ`` (fields ``v``) on an
+    ``n``-component input."""
+    if typ == "UnscentedTransform":
+        return 2 * n + 1
+    if typ == "LinearCovariance":
+        return 2 * n + 1 if str(v["Scheme"]).lower() == "central" else n + 1
+    return int(v["Samples"])
+
+
+def executor_for(o: AnalysisOptions, typ: str, points: int) -> tuple[str, str]:
+    """(executor kind, reason) for one method of ``points`` calls.
+
+    A pool or cluster costs seconds to start (processes spawned, imports, compiled kernels loaded,
+    the ephemeris opened in every worker) and a parallel run of fewer points than workers, or of a
+    13-point sigma-point set, cannot win that back: such analyses run serially unless the options
+    ask for ``parallel_small`` (``--parallel-small``).
+    """
+    if o.executor == "serial":
+        return "serial", "requested"
+    if o.parallel_small:
+        return o.executor, "requested (--parallel-small)"
+    if points < o.workers:
+        return "serial", f"{points} points, fewer than the {o.workers} workers"
+    if typ in ("UnscentedTransform", "LinearCovariance") and points <= SMALL_ANALYSIS_POINTS:
+        return "serial", f"{points} points (at most {SMALL_ANALYSIS_POINTS}: 2n + 1 for n = 6)"
+    return o.executor, "requested"
 
 
 def _state(ctx) -> dict:
@@ -339,11 +377,11 @@ def run_analyze_block(ex, s: A.AnalyzeBlock) -> None:
     epoch = float(sc.epoch)
     for m in s.methods:
         name = m.dotted
-        r, wall = _run_method(ex, s, m, planner, mean, P, run_label)
+        r, wall, used = _run_method(ex, s, m, planner, mean, P, run_label)
         _check_sizes(r, items, sizes)
         results[name] = r
         entry = _entry(ex, run_label, block, name, r, wall, names, sc_name, epoch, mean, P, cov_info,
-                       np.concatenate(nominal) if nominal else np.empty(0))
+                       np.concatenate(nominal) if nominal else np.empty(0), used)
         ex.ctx.analysis_results.append(entry)
         for w in r.warnings:
             ex.ctx.warnings.append(f"{m.span}: warning[W602]: Analyze {run_label} {name}: {w}")
@@ -368,9 +406,12 @@ def _run_method(ex, s, m: A.Name, planner, mean, P, run_label: str):
     typ = ex.res.type_of(name)
     v = ex.res.values[name]
     o = _options(ex.ctx)
+    kind, reason = executor_for(o, typ, method_points(typ, v, len(mean)))
     bar = ProgressBar(f"{run_label} {name}", quiet=ex.ctx.quiet or not ex.ctx.progress)
-    run = Execution(executor=_executor(ex, m.span), store=_store(ex, m.span), resume=o.resume,
-                    overwrite=not o.resume, progress=bar)
+    run = Execution(executor=_executor(ex, m.span) if kind != "serial" else "serial", store=_store(ex, m.span),
+                    resume=o.resume, overwrite=not o.resume, progress=bar)
+    used = {"kind": kind, "workers": o.workers if kind != "serial" else 1, "requested": o.executor,
+            "reason": reason}
     label = f"{run_label}/{name}"
     cov_name = "input covariance"
     t0 = time.perf_counter()
@@ -389,7 +430,7 @@ def _run_method(ex, s, m: A.Name, planner, mean, P, run_label: str):
         raise RunError("R603", f"Analyze {run_label} {name}: {exc}", m.span) from exc
     finally:
         bar.close()
-    return r, time.perf_counter() - t0
+    return r, time.perf_counter() - t0, used
 
 
 def _check_sizes(r, items: list[OutputItem], sizes: list[int]) -> None:
@@ -405,7 +446,7 @@ def _interval(iv) -> dict:
     return {"lo": np.asarray(iv.lo, dtype=float).tolist(), "hi": np.asarray(iv.hi, dtype=float).tolist()}
 
 
-def _entry(ex, run_label, block, name, r, wall, names, sc_name, epoch, mean, P, cov_info, nominal) -> dict:
+def _entry(ex, run_label, block, name, r, wall, names, sc_name, epoch, mean, P, cov_info, nominal, used) -> dict:
     from missionseq.time import utc_iso
 
     typ = ex.res.type_of(name)
@@ -426,6 +467,7 @@ def _entry(ex, run_label, block, name, r, wall, names, sc_name, epoch, mean, P, 
                   "cov": P.tolist(), **cov_info},
         "failures": [{"index": rec.index, "status": rec.status} for rec in r.records if not rec.success][:50],
         "store": {"file": STORE_NAME, "run": f"{run_label}/{name}"},
+        "executor": used,
     }
     if typ == "MonteCarlo":
         e["seed"] = r.seed

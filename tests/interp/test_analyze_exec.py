@@ -33,11 +33,18 @@ def _cli(*args: str, **kw) -> subprocess.CompletedProcess:
 
 
 def _analyses(out: Path) -> list[dict]:
-    """run.json analyses without wall times (the only values that differ between equal runs)."""
+    """run.json analyses without wall times (the only values that differ between equal runs) and
+    executors (checked by the tests that choose them)."""
     entries = json.loads((out / "run.json").read_text())["analyses"]
     for e in entries:
         assert e.pop("wall_s") >= 0
+        e.pop("executor")
     return entries
+
+
+def _executors(out: Path) -> list[tuple[str, str]]:
+    """(method, executor kind) of each run.json analyses entry."""
+    return [(e["method"], e["executor"]["kind"]) for e in json.loads((out / "run.json").read_text())["analyses"]]
 
 
 @pytest.fixture(scope="module")
@@ -52,8 +59,11 @@ def retarget(tmp_path_factory):
 
 def test_process_pool_gives_the_same_bits_as_serial(retarget):
     d, script = retarget
-    pool = _cli(str(script), "--out", str(d / "pool"), "--workers", "2", "-q")
+    pool = _cli(str(script), "--out", str(d / "pool"), "--workers", "2", "--parallel-small", "-q")
     assert pool.returncode == 0, pool.stderr
+    assert _executors(d / "serial") == [("UnscentedTransform", "serial"), ("LinearCovariance", "serial"),
+                                        ("MonteCarlo", "serial")]
+    assert [k for _, k in _executors(d / "pool")] == ["process"] * 3  # every method on the pool
     a, b = _analyses(d / "serial"), _analyses(d / "pool")
     assert [e["method"] for e in a] == ["UnscentedTransform", "LinearCovariance", "MonteCarlo"]
     assert all(e["failed"] == 0 for e in a)
@@ -63,9 +73,46 @@ def test_process_pool_gives_the_same_bits_as_serial(retarget):
 @pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_bits_as_serial(retarget):
     d, script = retarget
-    dask = _cli(str(script), "--out", str(d / "dask"), "--dask", "local", "--workers", "2", "-q")
+    dask = _cli(str(script), "--out", str(d / "dask"), "--dask", "local", "--workers", "2", "--parallel-small", "-q")
     assert dask.returncode == 0, dask.stderr
+    assert [k for _, k in _executors(d / "dask")] == ["dask"] * 3
     assert _analyses(d / "serial") == _analyses(d / "dask")
+
+
+def test_small_analyses_run_serially_with_workers_unless_asked(retarget):
+    """With --workers 2 the 13-point UT and the 7-point forward LC run in the main process (no pool
+    start-up); the 10-sample Monte Carlo runs on the pool; the statistics are those of the serial run."""
+    d, script = retarget
+    out = d / "default_pool"
+    run = _cli(str(script), "--out", str(out), "--workers", "2", "-q")
+    assert run.returncode == 0, run.stderr
+    entries = {e["method"]: e for e in json.loads((out / "run.json").read_text())["analyses"]}
+    ut, lc, mc = (entries[m]["executor"] for m in ("UnscentedTransform", "LinearCovariance", "MonteCarlo"))
+    assert entries["UnscentedTransform"]["calls"] == 13
+    assert ut == {"kind": "serial", "workers": 1, "requested": "process",
+                  "reason": "13 points (at most 13: 2n + 1 for n = 6)"}
+    assert entries["LinearCovariance"]["calls"] == 7 and lc["kind"] == "serial"
+    assert mc == {"kind": "process", "workers": 2, "requested": "process", "reason": "requested"}
+    assert _analyses(d / "serial") == _analyses(out)
+
+
+def test_executor_choice_for_small_and_large_methods():
+    from missionseq.interp.analysis_glue import AnalysisOptions, executor_for, method_points
+
+    pool = AnalysisOptions("process", 4)
+    assert method_points("UnscentedTransform", {}, 6) == 13
+    assert method_points("LinearCovariance", {"Scheme": "Central"}, 6) == 13
+    assert method_points("LinearCovariance", {"Scheme": "Forward"}, 6) == 7
+    assert method_points("MonteCarlo", {"Samples": 3}, 6) == 3
+    assert executor_for(pool, "UnscentedTransform", 13)[0] == "serial"
+    assert executor_for(pool, "UnscentedTransform", 15)[0] == "process"  # n = 7: not small
+    assert executor_for(pool, "MonteCarlo", 3) == ("serial", "3 points, fewer than the 4 workers")
+    assert executor_for(pool, "MonteCarlo", 13) == ("process", "requested")  # MC: only fewer than workers
+    assert executor_for(AnalysisOptions("dask", 2, "local"), "MonteCarlo", 1)[0] == "serial"
+    forced = AnalysisOptions("process", 4, parallel_small=True)
+    assert executor_for(forced, "UnscentedTransform", 13)[0] == "process"
+    assert executor_for(forced, "MonteCarlo", 1)[0] == "process"
+    assert executor_for(AnalysisOptions(), "MonteCarlo", 500) == ("serial", "requested")
 
 
 def _rows(store: Path, run: str) -> dict[int, float]:
