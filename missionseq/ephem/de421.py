@@ -20,7 +20,7 @@ import numpy as np
 
 from missionseq.ephem.errors import EphemerisRangeError, UnknownBodyError
 from missionseq.ephem.table import ChebTable, reexpansion_matrix
-from missionseq.kernels.chebyshev import cheb_eval_np
+from missionseq.kernels.chebyshev import cheb_eval_np, cheb_eval_rows
 
 __all__ = ["DE421Ephemeris", "BODIES"]
 
@@ -133,7 +133,14 @@ class DE421Ephemeris:
         i = np.clip(np.floor((t - start) / length).astype(np.int64), 0, nset - 1)
         local = t - (start + i * length)             # exact: segment starts are whole seconds
         u = 2.0 * local / length - 1.0
-        f, df = cheb_eval_np(coef[i], u[..., None])
+        if u.ndim <= 1:  # compiled Clenshaw, bit for bit the numpy one (events evaluate this per epoch)
+            f = np.empty((u.size, 3))
+            df = np.empty((u.size, 3))
+            cheb_eval_rows(coef, i.reshape(-1), u.reshape(-1), f, df)
+            if u.ndim == 0:
+                f, df = f[0], df[0]
+        else:
+            f, df = cheb_eval_np(coef[i], u[..., None])
         return f, df * (2.0 / length)
 
     def posvel(self, body: str, center: str, t):

@@ -128,8 +128,11 @@ class Compiler:
 
                 def binop(w):
                     try:
+                        a, b = fa(w), fb(w)
+                        if type(a) is float and type(b) is float:  # Python floats: numpy's errstate plays no part
+                            return op(a, b)
                         with np.errstate(all="ignore"):
-                            return op(fa(w), fb(w))
+                            return op(a, b)
                     except (ValueError, TypeError, np.linalg.LinAlgError) as exc:
                         raise RunError("R105", f"cannot compute '{e.op}': {exc}", span) from exc
                 return binop

@@ -34,6 +34,8 @@ from missionseq.lang.diagnostics import Diagnostic, RunError, ScriptError
 EARTH_FRAME = "EarthMJ2000Eq"
 #: Axes whose orientation does not change with time (a direction given in them is inertial).
 INERTIAL_AXES = ("MJ2000Eq", "ICRF", "MJ2000Ec", "BodyInertial")
+#: Axes whose rotation from ICRF is one constant matrix (:func:`missionseq.frames.axes_rotation`).
+_CONSTANT_AXES = ("MJ2000Eq", "ICRF", "MJ2000Ec")
 
 
 class _LazyEphemeris:
@@ -102,6 +104,7 @@ class FrameService:
         self._states: Mapping[str, object] = {}
         self._world = None
         self._internal: dict[str, bool] = {}
+        self._directions: dict[tuple[str, bytes], np.ndarray] = {}
         self.ctx = self._build_context()
 
     def __getstate__(self) -> dict:
@@ -297,10 +300,22 @@ class FrameService:
         direction fixed in inertial space, exactly as the script means. Rotating axes
         (ObjectReferenced, BodyFixed) would need the rotation along the arc: RunError R313.
         """
-        if not self.has_inertial_axes(cs):
-            raise RunError("R313", f"thrust directions in coordinate system {cs} ({self.spec(cs).axes} axes, which "
+        axes = self.spec(cs).axes
+        if axes not in INERTIAL_AXES:
+            raise RunError("R313", f"thrust directions in coordinate system {cs} ({axes} axes, which "
                                    "rotate) are not supported; use Local axes (VNB/LVLH) or non-rotating axes")
-        return self.vector_to_internal(np.asarray(direction, dtype=float).reshape(3), t, cs)
+        d = np.asarray(direction, dtype=float).reshape(3)
+        if axes not in _CONSTANT_AXES:
+            return self.vector_to_internal(d, t, cs)
+        # constant rotation: the same direction gives the same components at any epoch (a solver
+        # pass sets the same directions again and again)
+        key = (cs, d.tobytes())
+        out = self._directions.get(key)
+        if out is None:
+            if len(self._directions) >= 4096:
+                self._directions.clear()
+            out = self._directions[key] = self.vector_to_internal(d, t, cs)
+        return out.copy()
 
 
 __all__ = ["EARTH_FRAME", "INERTIAL_AXES", "FrameService"]

@@ -43,6 +43,37 @@ class SpacecraftState:
     def total_mass(self) -> float:
         return self.dry_mass + sum(t.fuel_mass for t in self.tanks.values())
 
+    def __deepcopy__(self, memo: dict) -> "SpacecraftState":
+        """What ``copy.deepcopy`` gives, field by field (a solver pass restores every spacecraft;
+        the generic deep copy walked each field through the memo machinery)."""
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        memo[id(self)] = new
+        new.rv = _copy_array(self.rv, memo)
+        new.tanks = {k: Tank(t.name, t.fuel_mass, t.allow_negative) if type(t) is Tank else copy.deepcopy(t, memo)
+                     for k, t in self.tanks.items()}
+        new.thrusters = list(self.thrusters)
+        new.active_burns = list(self.active_burns)
+        if self.covariance is not None:
+            new.covariance = _copy_array(self.covariance, memo)
+        extra = self.__dict__.keys() - _COPIED
+        for k in extra:  # anything else set on the object: copied as deepcopy would
+            new.__dict__[k] = copy.deepcopy(self.__dict__[k], memo)
+        return new
+
+
+def _copy_array(a, memo: dict):
+    """``copy.deepcopy`` of a numeric array without the generic dispatch."""
+    if type(a) is np.ndarray and a.dtype.kind == "f":
+        return a.copy(order="K")
+    return copy.deepcopy(a, memo)
+
+
+#: SpacecraftState attributes :meth:`SpacecraftState.__deepcopy__` copies itself (the rest are
+#: immutable: str, float, None).
+_COPIED = frozenset(("rv", "tanks", "thrusters", "active_burns", "covariance", "name", "epoch", "dry_mass", "cr",
+                     "cd", "srp_area", "drag_area", "covariance_epoch"))
+
 
 @dataclass
 class World:

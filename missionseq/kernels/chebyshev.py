@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["cheb_posvel", "cheb_posvel_all", "cheb_eval_np", "segment_local"]
+__all__ = ["cheb_posvel", "cheb_posvel_all", "cheb_eval_rows", "cheb_eval_np", "segment_local"]
 
 
 @njit(cache=True, inline="always")
@@ -88,6 +88,21 @@ def cheb_posvel_all(coef, t0, seg_len, t, out_r, out_v):
     """All bodies of a table at once: ``coef[nbody, nseg, 3, ncoef]`` -> ``out_r, out_v[nbody, 3]``."""
     for b in range(coef.shape[0]):
         cheb_posvel(coef[b], t0, seg_len, t, out_r[b], out_v[b])
+
+
+@njit(cache=True)
+def cheb_eval_rows(coef, idx, u, out_f, out_df):
+    """:func:`cheb_eval_np` of ``coef[idx[j]]`` (``coef[nseg, 3, ncoef]``) at ``u[j]``, compiled:
+    the same operations in the same order (no contraction into fused multiply-adds), so the
+    values are those of the numpy twin to the bit. ``out_f, out_df[k, 3]`` written in place."""
+    for j in range(idx.shape[0]):
+        x, y, z, dx, dy, dz = _clenshaw3(coef[idx[j]], u[j], True)
+        out_f[j, 0] = x
+        out_f[j, 1] = y
+        out_f[j, 2] = z
+        out_df[j, 0] = dx
+        out_df[j, 1] = dy
+        out_df[j, 2] = dz
 
 
 def segment_local(t, t0: float, seg_len: float, nseg: int):

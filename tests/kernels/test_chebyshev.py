@@ -100,3 +100,22 @@ def test_kernel_on_de421_table_equals_table_posvel():
         for k, t in enumerate(ts):
             cheb_posvel(table.coef[b], table.t0, table.seg_len, t, r, v)
             assert np.max(np.abs(r - rt[k])) < 1e-7 and np.max(np.abs(v - vt[k])) < 1e-13
+
+
+@pytest.mark.parametrize("ncoef", [1, 2, 8, 13])
+def test_compiled_rows_are_the_numpy_twin_to_the_bit(ncoef):
+    """cheb_eval_rows (what DE421Ephemeris.posvel uses for one or k epochs) computes exactly what
+    cheb_eval_np computes: same operations, same order, no fused multiply-adds."""
+    from missionseq.kernels.chebyshev import cheb_eval_rows
+
+    coef = random_table(nseg=7, ncoef=ncoef) * 3.0e5
+    idx = RNG.integers(0, 7, size=400)
+    u = RNG.uniform(-1.0, 1.0, size=400)
+    u[:3] = (-1.0, 1.0, 0.0)
+    f, df = np.empty((400, 3)), np.empty((400, 3))
+    cheb_eval_rows(coef, idx, u, f, df)
+    f0, df0 = cheb_eval_np(coef[idx], u[:, None])
+    assert f.tobytes() == f0.tobytes() and df.tobytes() == df0.tobytes()
+    # and the values are the Chebyshev series (numpy.polynomial, independent)
+    j = 5
+    assert f[j] == pytest.approx([C.chebval(u[j], coef[idx[j], a]) for a in range(3)], rel=1e-12, abs=1e-9)
