@@ -16,6 +16,8 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Sequence
 
+import math
+
 import numpy as np
 
 from missionseq.ephem.errors import EphemerisRangeError, UnknownBodyError
@@ -117,6 +119,8 @@ class DE421Ephemeris:
     # ------------------------------------------------------------------- checks
     def _check_span(self, t: np.ndarray, what: str = "epoch") -> None:
         lo, hi = self.span_tdb
+        if t.size == 1 and lo <= float(t.reshape(-1)[0]) <= hi:  # one epoch inside (NaN is not)
+            return
         bad = (t < lo) | (t > hi) | ~np.isfinite(t)
         if np.any(bad):
             v = float(np.asarray(t)[bad].ravel()[0])
@@ -130,6 +134,16 @@ class DE421Ephemeris:
         nset = coef.shape[0]
         length = self.interval_seconds(name)
         start = self.span_tdb[0]
+        if t.size == 1 and t.ndim <= 1:  # one epoch (events): the same float operations on Python floats
+            tv = float(t.reshape(-1)[0])
+            k = min(max(int(math.floor((tv - start) / length)), 0), nset - 1)
+            local = tv - (start + float(k) * length)
+            f = np.empty((1, 3))
+            df = np.empty((1, 3))
+            cheb_eval_rows(coef, np.array([k], dtype=np.int64), np.array([2.0 * local / length - 1.0]), f, df)
+            if t.ndim == 0:
+                f, df = f[0], df[0]
+            return f, df * (2.0 / length)
         i = np.clip(np.floor((t - start) / length).astype(np.int64), 0, nset - 1)
         local = t - (start + i * length)             # exact: segment starts are whole seconds
         u = 2.0 * local / length - 1.0
@@ -171,7 +185,10 @@ class DE421Ephemeris:
         self._check_span(tt)
         r = np.zeros(tt.shape + (3,))
         v = np.zeros(tt.shape + (3,))
-        for name, w in self.weights(body, center).items():
+        key = (body, center)
+        if key not in self._weights_cache:
+            self.weights(body, center)
+        for name, w in self._weights_cache[key].items():
             f, df = self._eval_series(name, tt)
             r += w * f
             v += w * df

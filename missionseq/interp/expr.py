@@ -42,6 +42,32 @@ FUNCTIONS: dict[str, Callable] = {
 }
 
 
+#: Functions that raise no floating-point warning for a finite float argument.
+_FINITE_SAFE = (np.sin, np.cos, np.tan, np.arctan, np.abs, np.floor, np.ceil, np.trunc, np.tanh)
+#: Below this magnitude a sum, difference or product of two floats cannot overflow (nor a
+#: quotient by a divisor above its inverse).
+_SAFE_MAG = 1e150
+
+
+def _quiet_arith(a, b) -> bool:
+    """True when ``a op b`` (+, -, *, ^) of these operands cannot raise a numpy floating-point
+    warning: Python floats (numpy is not involved), or float64 scalars of moderate magnitude."""
+    ta, tb = type(a), type(b)
+    if ta is float and tb is float:
+        return True
+    return ((ta is float or ta is np.float64) and (tb is float or tb is np.float64)
+            and abs(a) < _SAFE_MAG and abs(b) < _SAFE_MAG)
+
+
+def _quiet_divide(a, b) -> bool:
+    """:func:`_quiet_arith` for ``a / b``: also a divisor away from zero."""
+    ta, tb = type(a), type(b)
+    if ta is float and tb is float:
+        return True
+    return ((ta is float or ta is np.float64) and (tb is float or tb is np.float64)
+            and abs(a) < _SAFE_MAG and 1.0 / _SAFE_MAG < abs(b) < _SAFE_MAG)
+
+
 def _unwrap(v):
     """1x1 arrays act as scalars."""
     if isinstance(v, np.ndarray) and v.size == 1:
@@ -126,10 +152,12 @@ class Compiler:
                 fa, fb, op = self.expr(e.left), self.expr(e.right), BINARY[e.op]
                 span = e.span
 
+                quiet = _quiet_divide if e.op == "/" else _quiet_arith
+
                 def binop(w):
                     try:
                         a, b = fa(w), fb(w)
-                        if type(a) is float and type(b) is float:  # Python floats: numpy's errstate plays no part
+                        if quiet(a, b):  # no floating-point warning to silence: skip numpy's errstate
                             return op(a, b)
                         with np.errstate(all="ignore"):
                             return op(a, b)
@@ -162,6 +190,21 @@ class Compiler:
         name = canonical_function(e.func.dotted)
         fn = FUNCTIONS[name]
         span = e.span
+        if len(args) == 1 and (fn in _FINITE_SAFE or fn is np.sqrt):
+            a0, nonneg = args[0], fn is np.sqrt
+
+            def call1(w):
+                x = a0(w)
+                # a finite Python float (>= 0 for sqrt): the ufunc raises no floating-point warning,
+                # so numpy's errstate is not needed; the value is the same
+                if type(x) is float and math.isfinite(x) and (x >= 0.0 or not nonneg):
+                    return fn(x)
+                try:
+                    with np.errstate(all="ignore"):
+                        return _unwrap(fn(x))
+                except (ValueError, TypeError, np.linalg.LinAlgError) as exc:
+                    raise RunError("R105", f"{name}: {exc}", span) from exc
+            return call1
 
         def call(w):
             try:

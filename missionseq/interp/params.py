@@ -14,6 +14,7 @@ from missionseq.interp.build import hardware_key
 from missionseq.interp.world import World
 from missionseq.lang.diagnostics import RunError
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
+from missionseq.time import from_tdb, to_tdb
 
 SECONDS_PER_DAY = 86400.0
 _CART = {"X": 0, "Y": 1, "Z": 2, "VX": 3, "VY": 4, "VZ": 5}
@@ -53,8 +54,6 @@ def orbit_values(ref: ParamRef, t: np.ndarray, rv: np.ndarray, frames: FrameServ
 
 def read(ref: ParamRef, world: World, frames: FrameService):
     """Current value of a parameter: a float, an ndarray (Arrays) or a str (String, Gregorian)."""
-    from missionseq.time import from_tdb
-
     k = ref.kind
     if k == "variable":
         return world.variables[ref.owner]
@@ -133,8 +132,6 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
         local[_CART[ref.name]] = float(value)
         sc.rv = frames.to_internal(local, sc.epoch, ref.dep)
     elif k == "sc" and (ref.name.endswith("ModJulian") or ref.name.endswith("Gregorian")):
-        from missionseq.time import to_tdb
-
         sc = world.spacecraft[ref.owner]
         sc.epoch = float(to_tdb(str(value) if ref.name.endswith("Gregorian") else float(value), ref.name))
     elif k == "sc" and ref.name in _KEPLERIAN:

@@ -23,12 +23,15 @@ from missionseq.interp.params import SECONDS_PER_DAY, orbit_values
 from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import RunError
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
+from missionseq.propagation.events import Event
+from missionseq.time import to_tdb
 
 #: Propagation with only event stops is bounded so a condition that is never met ends clearly.
 MAX_EVENT_SPAN_S = 3650.0 * SECONDS_PER_DAY
 #: Ephemeris tables are built around the epochs in use, this far either side (extended on need).
 TABLE_MARGIN_S = 400.0 * SECONDS_PER_DAY
 ANGLE_PARAMS = ("TA", "MA", "EA", "RAAN", "AOP", "INC")
+_MISSING = object()
 
 
 @dataclass
@@ -264,9 +267,6 @@ class PropagationService:
 
     # ---------------------------------------------------------------- stopping conditions
     def _stops(self, s: A.Propagate, names, t0: float, direction: int):
-        from missionseq.propagation.events import Event
-        from missionseq.time import to_tdb
-
         ex = self.ex
         t_candidates: list[float] = []
         events, checks = [], []
@@ -389,7 +389,10 @@ class PropagationService:
             for burn in sc.active_burns:
                 for t in self._burn_thrusters(burn, sc, span):
                     own = hardware_key(sc.name, t)
-                    f = lambda k: fields.get((own, k), res.get(t, k))  # noqa: E731
+
+                    def f(k, own=own, t=t):  # the spacecraft's own hardware field, else the resource's
+                        v = fields.get((own, k), _MISSING)
+                        return res.get(t, k) if v is _MISSING else v
                     if res.type_of(t) == "ElectricThruster":
                         power = self._power_w(sc)
                         thrust_n, isp = electric_thrust(str(res.get(t, "ThrustModel")),
