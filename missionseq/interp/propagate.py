@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from missionseq.dynamics.thrust import ThrustSpec, chemical_thrust_isp, electric_thrust
 from missionseq.interp.build import hardware_key
 from missionseq.interp.params import SECONDS_PER_DAY, orbit_values
 from missionseq.lang import ast as A
@@ -48,6 +49,9 @@ class PropagationService:
         self.ex = ex
         self._setups: dict[str, _PropSetup] = {}
         self._propagators: dict[str, tuple[tuple[float, float], object]] = {}
+        self._plans: dict[tuple, list[tuple]] = {}
+        self._tank_names: dict[tuple, list[str]] = {}
+        self._power: dict[str, float] = {}
 
     # ---------------------------------------------------------------- specs
     def setup(self, prop_name: str) -> _PropSetup:
@@ -370,32 +374,47 @@ class PropagationService:
         return names
 
     def _burn_tanks(self, sc):
+        key = (tuple(sc.active_burns), tuple(sc.tanks))
+        names = self._tank_names.get(key)
+        if names is None:  # the resources do not change during a run: the tank names of the burns
+            names = self._tank_names[key] = [k for b in sc.active_burns for t in self.ex.res.get(b, "Thrusters") or ()
+                                             for k in self.ex.res.get(t, "Tank") or () if k in sc.tanks]
         seen = []
-        for b in sc.active_burns:
-            for t in self.ex.res.get(b, "Thrusters") or ():
-                for k in self.ex.res.get(t, "Tank") or ():
-                    if k in sc.tanks and sc.tanks[k] not in seen:
-                        seen.append(sc.tanks[k])
+        for k in names:
+            if sc.tanks[k] not in seen:
+                seen.append(sc.tanks[k])
         return seen or list(sc.tanks.values())
 
-    def _thrust(self, sats, span):
-        from missionseq.dynamics.thrust import ThrustSpec, chemical_thrust_isp, electric_thrust
+    def _burn_plan(self, burn: str, sc, span) -> list[tuple]:
+        """The thrusters of ``burn`` on ``sc`` (checked by :meth:`_burn_thrusters`) with their
+        fixed resource settings: ``(name, hardware key, electric, ThrustModel, Axes,
+        CoordinateSystem, Origin, DecrementMass)``. Resources do not change during a run; the
+        key holds what the checks read from the spacecraft."""
+        key = (burn, sc.name, tuple(sc.thrusters), tuple(sc.tanks))
+        plan = self._plans.get(key)
+        if plan is None:
+            res = self.ex.res
+            plan = [(t, hardware_key(sc.name, t), res.type_of(t) == "ElectricThruster", str(res.get(t, "ThrustModel")),
+                     str(res.get(t, "Axes")), str(res.get(t, "CoordinateSystem")), str(res.get(t, "Origin")),
+                     bool(res.get(t, "DecrementMass"))) for t in self._burn_thrusters(burn, sc, span)]
+            self._plans[key] = plan
+        return plan
 
+    def _thrust(self, sats, span):
         fields = self.ex.world.fields
         res = self.ex.res
         out, limits, any_thrust = [], [], False
         for sc in sats:
             lst = []
             for burn in sc.active_burns:
-                for t in self._burn_thrusters(burn, sc, span):
-                    own = hardware_key(sc.name, t)
+                for t, own, electric, model, axes, cs, origin, decrement in self._burn_plan(burn, sc, span):
 
                     def f(k, own=own, t=t):  # the spacecraft's own hardware field, else the resource's
                         v = fields.get((own, k), _MISSING)
                         return res.get(t, k) if v is _MISSING else v
-                    if res.type_of(t) == "ElectricThruster":
+                    if electric:
                         power = self._power_w(sc)
-                        thrust_n, isp = electric_thrust(str(res.get(t, "ThrustModel")),
+                        thrust_n, isp = electric_thrust(model,
                                                         thrust_n=float(f("ConstantThrust")), isp_s=float(f("Isp")),
                                                         efficiency=float(f("FixedEfficiency")), power_w=power,
                                                         g=float(f("GravitationalAccel")))
@@ -406,8 +425,6 @@ class PropagationService:
                                                             [float(f(f"K{i}")) for i in range(1, 17)],
                                                             float(tv.get("Pressure", 1500.0)),
                                                             float(tv.get("Temperature", 20.0)) / float(tv.get("RefTemperature", 20.0) or 1.0))
-                    axes = str(res.get(t, "Axes"))
-                    cs = str(res.get(t, "CoordinateSystem"))
                     direction = (float(f("ThrustDirection1")), float(f("ThrustDirection2")),
                                  float(f("ThrustDirection3")))
                     if cs != "Local":  # components in a (non-rotating) coordinate system's axes
@@ -417,9 +434,9 @@ class PropagationService:
                             raise RunError(exc.code, f"thruster {t}: {exc.message}", span) from exc
                         axes = "MJ2000Eq"
                     lst.append(ThrustSpec(direction=direction, axes=axes, thrust_n=thrust_n, isp_s=isp,
-                                          origin=str(res.get(t, "Origin")), duty_cycle=float(f("DutyCycle")),
+                                          origin=origin, duty_cycle=float(f("DutyCycle")),
                                           scale_factor=float(f("ThrustScaleFactor")),
-                                          decrement_mass=bool(res.get(t, "DecrementMass")),
+                                          decrement_mass=decrement,
                                           g=float(f("GravitationalAccel")), key=own))
             any_thrust |= bool(lst)
             out.append(lst)
@@ -438,10 +455,11 @@ class PropagationService:
         return np.column_stack([self.ex.frames.inertial_thrust_direction(e, sc.epoch, cs) for e in np.eye(3)])
 
     def _power_w(self, sc) -> float:
-        ps = self.ex.res.get(sc.name, "PowerSystem")
-        if not ps:
-            return 0.0
-        return 1000.0 * float(self.ex.res.get(ps, "InitialMaxPower"))
+        power = self._power.get(sc.name)
+        if power is None:
+            ps = self.ex.res.get(sc.name, "PowerSystem")
+            power = self._power[sc.name] = 1000.0 * float(self.ex.res.get(ps, "InitialMaxPower")) if ps else 0.0
+        return power
 
     def _positioned(self, exc: RunError, s: A.Propagate) -> RunError:
         from missionseq.time import from_tdb

@@ -17,10 +17,10 @@ from scipy.optimize import brentq
 from missionseq.dynamics.forces import ChebTableLike, build_model, table_bodies, thrust_table
 from missionseq.dynamics.thrust import SENS_PARAMS, ThrustSpec
 from missionseq.kernels import integrators as _k
+from missionseq.kernels.dense import hermite_into
 from missionseq.kernels.rhs import (ND_PLAIN, ND_STM, NPAR_THRUSTER, NS_COL, body_distance, body_states,
                                     pass_through_scan, rhs)
 from missionseq.kernels.tableaus import tableau
-from missionseq.propagation.dense import hermite_states
 from missionseq.propagation.errors import (AccuracyError, ImpactError, MassDepletedError,
                                            PropagationError, StepAttemptsError)
 from missionseq.propagation.events import Event, first_crossing
@@ -377,9 +377,8 @@ class Run:
         n, nd = self.n, self.nd
 
         def g_interp(tq: float) -> float:
-            s = hermite_states(t0, y0, f0, t1, y1, f1, np.array([tq]), n, nd)[0]
             yy = y0.reshape(n, nd).copy()
-            yy[:, :7] = s
+            hermite_into(t0, y0, f0, t1, y1, f1, float(tq), n, nd, yy)  # = hermite_states, compiled
             return gfun(tq, yy.reshape(-1))
 
         ga, gb = gfun(t0, y0), gfun(t1, y1)
