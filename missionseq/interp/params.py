@@ -75,6 +75,8 @@ def read(ref: ParamRef, world: World, frames: FrameService):
     # spacecraft parameter
     sc = world.spacecraft[ref.owner]
     name = ref.name
+    if name in _CART and frames.is_internal(ref.dep):  # the internal frame: no transformation
+        return float(sc.rv[_CART[name]])
     if name == "ElapsedSecs":
         return sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)
     if name == "ElapsedDays":
@@ -87,8 +89,6 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         return sc.total_mass
     if name in ("DryMass", "Cr", "Cd", "SRPArea", "DragArea"):
         return read(ParamRef("field", ref.owner, "Spacecraft", name), world, frames)
-    if name in _CART and frames.is_internal(ref.dep):  # the internal frame: no transformation
-        return float(sc.rv[_CART[name]])
     try:
         return float(orbit_values(ref, np.array([sc.epoch]), sc.rv[None, :], frames)[0])
     except ArithmeticError as exc:  # e.g. a Keplerian element of a parabolic orbit
