@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from missionseq.frames.elements import ORBIT_PARAMETERS, orbit_parameter
 from missionseq.interp.frames_adapter import FrameService
 from missionseq.interp.build import hardware_key
 from missionseq.interp.world import World
@@ -29,8 +30,6 @@ def orbit_values(ref: ParamRef, t: np.ndarray, rv: np.ndarray, frames: FrameServ
     (``Sat.Luna.INC``) use the state relative to the body in ICRF axes; ``Altitude`` of a flattened
     body uses the body-fixed state (the ellipsoid is fixed in the body).
     """
-    from missionseq.frames.elements import ORBIT_PARAMETERS, orbit_parameter
-
     info = SPACECRAFT_PARAMETERS[ref.name]
     if info.dependency == "frame" and not frames.is_body(ref.dep):
         states = np.atleast_2d(frames.from_internal(rv, t, ref.dep))

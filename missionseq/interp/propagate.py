@@ -25,6 +25,7 @@ from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import RunError
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
 from missionseq.propagation.events import Event
+from missionseq.propagation.propagator import Propagator
 from missionseq.time import to_tdb
 
 #: Propagation with only event stops is bounded so a condition that is never met ends clearly.
@@ -134,8 +135,6 @@ class PropagationService:
             raise RunError("R304", f"{fm_name}.{key}: {exc}", res.span(fm_name, key)) from exc
 
     def propagator(self, prop_name: str, t_lo: float, t_hi: float):
-        from missionseq.propagation.propagator import Propagator
-
         setup = self.setup(prop_name)
         cached = self._propagators.get(prop_name)
         if cached is not None:
@@ -236,6 +235,8 @@ class PropagationService:
         return bar
 
     def _to_central(self, rv: np.ndarray, t: float, central: str) -> np.ndarray:
+        if central == "Earth":  # the internal frame's origin (relative_to_body returns the state itself)
+            return rv
         return self.ex.frames.relative_to_body(rv[None, :], np.array([t]), central)[0]
 
     def _from_central(self, states: np.ndarray, t: np.ndarray, central: str) -> np.ndarray:
@@ -249,7 +250,8 @@ class PropagationService:
         t = float(out.t)
         for i, (n, sc) in enumerate(zip(names, sats)):
             sc.epoch = t
-            sc.rv = self._from_central(out.states[i][None, :], np.array([t]), central)[0].copy()
+            sc.rv = (out.states[i].copy() if central == "Earth" else
+                     self._from_central(out.states[i][None, :], np.array([t]), central)[0].copy())
             self._draw_fuel(sc, float(masses0[i] - out.masses[i]))
             masses0[i] = out.masses[i]
         if self._recording() and len(out.samples_t):
