@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from missionseq.frames.elements import ORBIT_PARAMETERS, orbit_parameter
 from missionseq.interp.frames_adapter import FrameService
 from missionseq.interp.build import hardware_key
 from missionseq.interp.world import World
 from missionseq.lang.diagnostics import RunError
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
+from missionseq.time import from_tdb, to_tdb
 
 SECONDS_PER_DAY = 86400.0
 _CART = {"X": 0, "Y": 1, "Z": 2, "VX": 3, "VY": 4, "VZ": 5}
@@ -28,8 +30,6 @@ def orbit_values(ref: ParamRef, t: np.ndarray, rv: np.ndarray, frames: FrameServ
     (``Sat.Luna.INC``) use the state relative to the body in ICRF axes; ``Altitude`` of a flattened
     body uses the body-fixed state (the ellipsoid is fixed in the body).
     """
-    from missionseq.frames.elements import ORBIT_PARAMETERS, orbit_parameter
-
     info = SPACECRAFT_PARAMETERS[ref.name]
     if info.dependency == "frame" and not frames.is_body(ref.dep):
         states = np.atleast_2d(frames.from_internal(rv, t, ref.dep))
@@ -53,8 +53,6 @@ def orbit_values(ref: ParamRef, t: np.ndarray, rv: np.ndarray, frames: FrameServ
 
 def read(ref: ParamRef, world: World, frames: FrameService):
     """Current value of a parameter: a float, an ndarray (Arrays) or a str (String, Gregorian)."""
-    from missionseq.time import from_tdb
-
     k = ref.kind
     if k == "variable":
         return world.variables[ref.owner]
@@ -76,6 +74,8 @@ def read(ref: ParamRef, world: World, frames: FrameService):
     # spacecraft parameter
     sc = world.spacecraft[ref.owner]
     name = ref.name
+    if name in _CART and frames.is_internal(ref.dep):  # the internal frame: no transformation
+        return float(sc.rv[_CART[name]])
     if name == "ElapsedSecs":
         return sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)
     if name == "ElapsedDays":
@@ -122,12 +122,15 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
             world.fields[(hardware_key(ref.owner, ref.sub), ref.name)] = float(value)
     elif k == "sc" and ref.name in _CART:
         sc = world.spacecraft[ref.owner]
+        if frames.is_internal(ref.dep):  # the internal frame: no transformation
+            rv = np.array(sc.rv, dtype=float)
+            rv[_CART[ref.name]] = float(value)
+            sc.rv = rv
+            return
         local = frames.from_internal(sc.rv, sc.epoch, ref.dep).copy()
         local[_CART[ref.name]] = float(value)
         sc.rv = frames.to_internal(local, sc.epoch, ref.dep)
     elif k == "sc" and (ref.name.endswith("ModJulian") or ref.name.endswith("Gregorian")):
-        from missionseq.time import to_tdb
-
         sc = world.spacecraft[ref.owner]
         sc.epoch = float(to_tdb(str(value) if ref.name.endswith("Gregorian") else float(value), ref.name))
     elif k == "sc" and ref.name in _KEPLERIAN:
