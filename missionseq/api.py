@@ -26,18 +26,23 @@ class Mission:
     def warnings(self) -> list[Diagnostic]:
         return list(self.checked.warnings)
 
-    def run(self, out: str | Path | None = None, *, quiet: bool = True, progress: bool = False) -> dict:
+    def run(self, out: str | Path | None = None, *, quiet: bool = True, progress: bool = False,
+            resume: bool = False, overwrite: bool = False) -> dict:
         """Run the mission; outputs go under ``out`` (default ``output/<script stem>/``).
 
         Returns the dictionary written to ``run.json``. Raises :class:`~missionseq.lang.diagnostics.RunError`
-        on a run-time failure (with ``.results`` holding what was produced).
+        on a run-time failure (with ``.results`` holding what was produced). ``resume``/``overwrite``
+        keep or discard the ``Analyze`` samples stored in ``out`` (a folder holding them is refused
+        with :class:`~missionseq.io.folder.StoredSamples` otherwise).
         """
+        from missionseq.interp.analysis_glue import AnalysisOptions
         from missionseq.interp.run import run_checked
 
         out_dir = Path(out) if out is not None else Path("output") / self.path.stem
         cache = SourceCache()
         warnings = [w.render(cache) for w in self.checked.warnings]
-        return run_checked(self.checked, out_dir, quiet=quiet, progress=progress, extra_warnings=warnings)
+        return run_checked(self.checked, out_dir, quiet=quiet, progress=progress, extra_warnings=warnings,
+                           analysis=AnalysisOptions(resume=resume, overwrite=overwrite))
 
 
 def load(path: str | Path) -> Mission:

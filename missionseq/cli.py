@@ -29,7 +29,11 @@ def _parser() -> argparse.ArgumentParser:
                    help="worker processes for Analyze samples (a local pool; with --dask local, the cluster size)")
     r.add_argument("--dask", default=None, metavar="ADDRESS",
                    help="run covariance samples on a Dask scheduler at ADDRESS ('local' starts a LocalCluster)")
-    r.add_argument("--resume", action="store_true", help="continue an interrupted analysis from its results store")
+    r.add_argument("--resume", action="store_true",
+                   help="continue an interrupted analysis from the output folder's results store")
+    r.add_argument("--overwrite", action="store_true",
+                   help="discard the Analyze samples stored in the output folder (without this or --resume "
+                        "a run on such a folder is refused, exit code 6)")
     return p
 
 
@@ -94,15 +98,18 @@ def _analysis_options(args):
 
     from missionseq.interp.analysis_glue import AnalysisOptions
 
+    if args.resume and args.overwrite:
+        print("error: --resume and --overwrite contradict each other: give one", file=sys.stderr)
+        return None
     if args.workers is not None and args.workers < 1:
         print("error: --workers must be at least 1", file=sys.stderr)
         return None
     if args.dask is not None:
         workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 4))
-        return AnalysisOptions("dask", workers, args.dask, args.resume)
+        return AnalysisOptions("dask", workers, args.dask, args.resume, overwrite=args.overwrite)
     if args.workers is not None and args.workers > 1:
-        return AnalysisOptions("process", args.workers, None, args.resume)
-    return AnalysisOptions("serial", 1, None, args.resume)
+        return AnalysisOptions("process", args.workers, None, args.resume, overwrite=args.overwrite)
+    return AnalysisOptions("serial", 1, None, args.resume, overwrite=args.overwrite)
 
 
 def _summary(results: dict, out: Path) -> None:

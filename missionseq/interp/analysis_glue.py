@@ -61,7 +61,10 @@ class AnalysisOptions:
     dask_address : str, optional
         Dask scheduler address, or ``"local"``.
     resume : bool
-        Continue from ``<out>/analysis.sqlite``; without it an existing store is replaced.
+        Continue from ``<out>/analysis.sqlite``.
+    overwrite : bool
+        Discard an existing ``<out>/analysis.sqlite``. With neither, a run on a folder holding a
+        store is refused (:class:`missionseq.io.folder.StoredSamples`, exit code 6).
     plots : bool
         Draw the input, output and convergence plots.
     """
@@ -71,6 +74,7 @@ class AnalysisOptions:
     dask_address: str | None = None
     resume: bool = False
     plots: bool = True
+    overwrite: bool = False
 
 
 def _state(ctx) -> dict:
@@ -100,10 +104,7 @@ def _store(ex, span):
 
     st = _state(ex.ctx)
     if st["store"] is None:
-        path = Path(ex.ctx.out_dir) / STORE_NAME
-        if not _options(ex.ctx).resume:
-            for suffix in ("", "-wal", "-shm"):
-                Path(str(path) + suffix).unlink(missing_ok=True)
+        path = Path(ex.ctx.out_dir) / STORE_NAME  # an old store was kept (resume) or removed (overwrite)
         try:
             st["store"] = ResultsStore(path)
         except StoreError as exc:

@@ -87,6 +87,8 @@ class Executor:
     def execute(self, s) -> None:
         try:
             self.handlers[type(s)](s)
+            if type(s) not in _BLOCKS:
+                self._check_finite(s)
         except StopMission:
             raise
         except RunError as exc:
@@ -99,6 +101,24 @@ class Executor:
             raise RunError(getattr(exc, "code", "R100"), str(exc), s.span) from exc
         except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
             raise RunError("R100", f"{type(s).__name__} failed: {exc}", s.span) from exc
+
+    def _check_finite(self, s) -> None:
+        """A command that left a spacecraft's epoch, state, mass or coefficients NaN or infinite fails
+        here, at that command (GMAT would go on with garbage; a run never reports it as completed)."""
+        for name, sc in self.world.spacecraft.items():
+            rv = np.asarray(sc.rv, dtype=float)
+            if np.isfinite(rv).all() and np.isfinite(sc.epoch) and np.isfinite(sc.dry_mass) \
+                    and all(np.isfinite(t.fuel_mass) for t in sc.tanks.values()) \
+                    and np.isfinite((sc.cr, sc.cd, sc.srp_area, sc.drag_area)).all():
+                continue
+            bad = [f"{k} = {v}" for k, v in zip(("X", "Y", "Z", "VX", "VY", "VZ"), rv) if not np.isfinite(v)]
+            bad += [f"{k} = {v}" for k, v in (("epoch", sc.epoch), ("DryMass", sc.dry_mass), ("Cr", sc.cr),
+                                              ("Cd", sc.cd), ("SRPArea", sc.srp_area), ("DragArea", sc.drag_area))
+                    if not np.isfinite(v)]
+            bad += [f"{t}.FuelMass = {tk.fuel_mass}" for t, tk in sc.tanks.items() if not np.isfinite(tk.fuel_mass)]
+            raise RunError("R111", f"{type(s).__name__} left {name} with non-finite values: {', '.join(bad)}",
+                           s.span, "an overflow (a value beyond 1.8e308) or an undefined operation such as "
+                                   "0/0 or inf - inf produced it")
 
     def value(self, e, world=None):
         return self.compiler.value(e, world or self.world)
@@ -249,6 +269,10 @@ class Executor:
         from missionseq.interp.analysis_glue import run_analyze_block
 
         run_analyze_block(self, s)
+
+
+#: commands that only run others (each of their commands is checked by itself)
+_BLOCKS = (A.IfBlock, A.WhileBlock, A.ForBlock, A.SolverBlock, A.ScriptBlock, A.AnalyzeBlock)
 
 
 def _label(e) -> str:

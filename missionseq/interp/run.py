@@ -29,12 +29,28 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     blocks run their samples (serial, process pool, Dask; resume); default serial, fresh store.
 
     A run-time failure still writes what was produced and ``run.json`` (status ``"failed"``), then
-    re-raises the :class:`RunError` with the results attached as ``exc.results``.
+    re-raises the :class:`RunError` with the results attached as ``exc.results``; an interrupt
+    (Ctrl-C) writes ``run.json`` with status ``"interrupted"`` and re-raises.
+
+    The output folder is locked for the run (:func:`missionseq.io.folder.claim_output_folder`): a
+    second run on it raises :class:`~missionseq.io.folder.FolderInUse`; a folder holding stored
+    ``Analyze`` samples needs ``analysis.resume`` or ``analysis.overwrite``
+    (:class:`~missionseq.io.folder.StoredSamples` otherwise).
     """
-    from missionseq.io.runjson import write_run_json
+    from missionseq.io.folder import claim_output_folder
 
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    claim = claim_output_folder(out_dir, resume=bool(analysis and analysis.resume),
+                                overwrite=bool(analysis and analysis.overwrite))
+    try:
+        return _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_warnings, analysis)
+    finally:
+        claim.release()
+
+
+def _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_warnings, analysis) -> dict:
+    from missionseq.io.runjson import write_run_json
+
     ctx = RunContext(out_dir=out_dir, quiet=quiet, progress=progress)
     ctx.warnings.extend(extra_warnings or [])
     ctx.analysis = analysis
@@ -43,7 +59,7 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     world = initial_world(res, frames)
     outputs = OutputManager(res, out_dir, ctx, frames)
     ex = Executor(res, world, frames, ctx, outputs)
-    status, error = "completed", None
+    status, error, interrupted = "completed", None, False
     t0 = time.perf_counter()
     try:
         ex.run(checked.script.mission)
@@ -51,6 +67,8 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
         status = "stopped"
     except RunError as exc:
         status, error = "failed", exc
+    except KeyboardInterrupt:
+        status, interrupted = "interrupted", True
     finally:
         from missionseq.interp.analysis_glue import close_analysis
 
@@ -64,6 +82,8 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     path = out_dir / "run.json"
     results["outputs"].append(path.as_posix())
     write_run_json(path, results)
+    if interrupted:
+        raise KeyboardInterrupt
     if error is not None:
         error.results = results
         raise error

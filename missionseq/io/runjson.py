@@ -5,7 +5,7 @@ Schema (version 1; every key is always present, in this order)::
     {
       "schema": "missionseq.run/1",
       "script": "path/to/mission.script",
-      "status": "completed" | "stopped" | "failed",
+      "status": "completed" | "stopped" | "failed" | "interrupted",
       "variables": {"dv": 1.23, "A": [[1.0, 2.0], [3.0, 4.0]], "Name": "text", ...},
       "spacecraft": {
         "Sat": {"epoch_utc": "2026-01-05T12:00:00.000", "epoch_tdb_s": 8.20e8,
@@ -49,7 +49,7 @@ SCHEMA = "missionseq.run/1"
 #: Top-level keys, in the order they are written.
 RUN_KEYS = ("schema", "script", "status", "variables", "spacecraft", "solvers", "analyses",
             "outputs", "warnings")
-_STATUSES = ("completed", "stopped", "failed")
+_STATUSES = ("completed", "stopped", "failed", "interrupted")
 _DEFAULTS: dict[str, Any] = {"variables": {}, "spacecraft": {}, "solvers": [],
                              "analyses": [], "outputs": [], "warnings": []}
 

@@ -33,6 +33,7 @@ E006  a condition where a value is expected (``x = (a < b)``) or a value where a
       expected (``If x``, ``(a < b) + 1``)
 E007  an array dimension in ``Create Array`` that is not a positive integer
 E008  expression nested too deeply
+E009  a number too large to represent (beyond about 1.8e308)
 E099  internal parser error (a bug: please report it)
 ====  ==========================================================================================
 """
@@ -449,7 +450,10 @@ class _Builder:
     def token_value(self, tok: Token) -> ast.Expr:
         sp = self.span(tok)
         if tok.type == "NUMBER":
-            return ast.Number(float(tok.value), str(tok.value), sp)
+            value = float(tok.value)
+            if value == float("inf"):
+                self.bag.error("E009", f"number {tok.value} is too large (the largest is about 1.8e308)", sp)
+            return ast.Number(value, str(tok.value), sp)
         if tok.type == "STRING":
             v = str(tok.value)
             return ast.String(v[2:-2] if len(v) >= 4 and v.startswith("''") and v.endswith("''") else v[1:-1], sp)
