@@ -1,7 +1,8 @@
 """``missionseq check | run``: the command line.
 
 Exit codes: 0 success, 1 script error (nothing ran), 2 run-time failure (outputs so far kept),
-3 internal error (a bug: please report it with the script).
+3 internal error (a bug: please report it with the script), 5 output folder in use by another run,
+6 output folder holds stored Analyze samples (give --resume or --overwrite), 130 interrupted.
 
 ``check`` imports no numerics, so it answers quickly.
 """
