@@ -1,7 +1,8 @@
 """``missionseq check | run``: the command line.
 
 Exit codes: 0 success, 1 script error (nothing ran), 2 run-time failure (outputs so far kept),
-3 internal error (a bug: please report it with the script), 5 output folder in use by another run,
+3 internal error (a bug: please report it with the script), 4 a solver (Target,
+Optimize) ended without converging, 5 output folder in use by another run,
 6 output folder holds stored Analyze samples (give --resume or --overwrite), 130 interrupted.
 
 ``check`` imports no numerics, so it answers quickly.
@@ -25,7 +26,8 @@ def _parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a script")
     r.add_argument("file", type=Path)
     r.add_argument("--out", type=Path, default=None, help="output folder (default output/<script stem>/)")
-    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
+    r.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar, no summary (warnings and errors are still printed)")
     r.add_argument("--workers", type=int, default=None,
                    help="worker processes for Analyze samples (a local pool; with --dask local, the cluster size)")
     r.add_argument("--dask", default=None, metavar="ADDRESS",
@@ -69,9 +71,9 @@ def _run(args) -> int:
     except ScriptError as exc:
         print(exc.render(cache), file=sys.stderr)
         return 1
-    if not args.quiet:
-        for w in mission.warnings:
-            print(w.render(cache), file=sys.stderr)
+    for w in mission.warnings:  # warnings are never hidden: -q hides the progress bar and the summary
+        print(w.render(cache), file=sys.stderr)
+    n_check = len(mission.warnings)
     out = args.out if args.out is not None else Path("output") / args.file.stem
     analysis = _analysis_options(args)
     if analysis is None:
@@ -85,12 +87,28 @@ def _run(args) -> int:
         print(exc.render(cache), file=sys.stderr)
         return 1
     except RunError as exc:
+        _run_warnings(getattr(exc, "results", None), n_check)
         print(exc.render(cache), file=sys.stderr)
         print(f"outputs so far are in {out}/", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"interrupted; outputs so far are in {out}/", file=sys.stderr)
+        return 130
+    _run_warnings(results, n_check)
     if not args.quiet:
         _summary(results, out)
+    if results.get("unconverged"):
+        went = "the mission stopped there" if results["status"] == "stopped" else \
+            "the mission went on from its last iterate"
+        print(f"error: {', '.join(results['unconverged'])} did not converge; {went} (exit code 4)", file=sys.stderr)
+        return 4
     return 0
+
+
+def _run_warnings(results: dict | None, n_check: int) -> None:
+    """Print the warnings the run added (the check warnings were printed before it started)."""
+    for w in (results or {}).get("warnings", [])[n_check:]:
+        print(w, file=sys.stderr)
 
 
 def _analysis_options(args):

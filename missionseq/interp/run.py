@@ -110,6 +110,8 @@ def _results(checked, ex, ctx, status, error, wall) -> dict:
         "script": checked.script.path, "status": status, "variables": variables, "spacecraft": spacecraft,
         "solvers": ctx.solver_results, "analyses": ctx.analysis_results, "outputs": list(ctx.outputs),
         "warnings": list(ctx.warnings), "wall_s": wall, "estimation": ctx.estimation_results,
+        # solver executions that ended without converging (the CLI exits with code 4 if any)
+        "unconverged": [f"{e['kind']} {e['label']}" for e in ctx.solver_results if e.get("converged") is False],
     }
     if error is not None:
         out["error"] = {"code": error.code, "message": error.message,

@@ -63,3 +63,42 @@ def test_a_number_literal_beyond_the_float_range_is_a_positioned_script_error():
         check(parse_text("Create Spacecraft Sat\nSat.X = 1e309\nBeginMissionSequence\n", "big.mission"))
     (d,) = err.value.diagnostics
     assert (d.code, d.span.line, d.span.col) == ("E009", 2, 9)
+
+
+# ---------------------------------------------------------------- item 6: unconverged solvers, warnings
+UNREACHABLE = ROOT / "tests" / "interp" / "fixtures" / "target_exitmodes_unreachable.mission"
+
+
+@pytest.mark.parametrize("mode, status", [("DiscardAndContinue", "completed"), ("Stop", "stopped")])
+def test_an_unconverged_target_exits_4_and_says_so_even_quietly(tmp_path, mode, status):
+    # main: exit 0, and with -q the W401 warning reached only run.json
+    script = tmp_path / "unreachable.mission"
+    script.write_text(UNREACHABLE.read_text().replace("EXIT_MODE", mode))
+    r = _cli("run", str(script), "--out", str(tmp_path / "o"), "-q")
+    assert r.returncode == 4
+    assert "warning[W401]: Target Unreachable apoapsis did not converge" in r.stderr
+    assert "error: Target Unreachable apoapsis did not converge" in r.stderr and "Traceback" not in r.stderr
+    record = json.loads((tmp_path / "o" / "run.json").read_text())
+    assert record["status"] == status and record["unconverged"] == ["Target Unreachable apoapsis"]
+    assert record["solvers"][0]["converged"] is False
+
+
+def test_a_converged_target_exits_0(tmp_path):
+    script = tmp_path / "reachable.mission"
+    script.write_text(UNREACHABLE.read_text().replace("EXIT_MODE", "DiscardAndContinue")
+                      .replace("RMAG = 42164", "RMAG = 8000"))
+    r = _cli("run", str(script), "--out", str(tmp_path / "o"), "-q")
+    assert r.returncode == 0, r.stderr
+    assert json.loads((tmp_path / "o" / "run.json").read_text())["unconverged"] == []
+
+
+def test_run_time_warnings_reach_the_terminal_with_q(tmp_path):
+    # main: W205 (an output path rewritten into the output folder) went only to run.json
+    script = tmp_path / "w205.mission"
+    script.write_text(LEO.replace("BeginMissionSequence", "Create ReportFile R\nR.Filename = '../../x.txt'\n"
+                                  "R.Add = {Sat.X}\nBeginMissionSequence")
+                      + "Propagate P(Sat) {Sat.ElapsedSecs = 60}\n")
+    r = _cli("run", str(script), "--out", str(tmp_path / "o"), "-q")
+    assert r.returncode == 0, r.stderr
+    assert "warning[W205]" in r.stderr and "'../../x.txt'" in r.stderr
+    assert (tmp_path / "o" / "x.txt").exists() and not (tmp_path.parent / "x.txt").exists()
