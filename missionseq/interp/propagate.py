@@ -216,8 +216,8 @@ class PropagationService:
 
     def _progress(self, t0: float, t1: float):
         ctx = self.ex.ctx
-        if ctx.quiet or not ctx.progress or ctx.silent or getattr(self.ex, "_loop_bar_open", False):
-            return None
+        if ctx.quiet or not ctx.progress or ctx.silent or getattr(self.ex, "_loop_bar_open", False) or t1 == t0:
+            return None  # (a zero-length Propagate has nothing to show)
         from missionseq.io.progress import ProgressBar
 
         # shown only for propagations that take more than a second of wall time

@@ -102,3 +102,14 @@ def test_run_time_warnings_reach_the_terminal_with_q(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "warning[W205]" in r.stderr and "'../../x.txt'" in r.stderr
     assert (tmp_path / "o" / "x.txt").exists() and not (tmp_path.parent / "x.txt").exists()
+
+
+# ---------------------------------------------------------------- item 7: zero-length Propagate
+def test_a_zero_length_propagate_is_a_no_op_with_progress_on(tmp_path, capsys):
+    # main: R100 "progress total must be positive or None, got 0.0" unless -q
+    text = LEO + "Propagate P(Sat) {Sat.ElapsedSecs = 0}\nPropagate P(Sat) {Sat.ElapsedDays = 0}\n"
+    before = _run(LEO, tmp_path / "a")["spacecraft"]["Sat"]
+    after = run_checked(check(parse_text(text, "z.mission")), tmp_path / "b", quiet=False,
+                        progress=True)["spacecraft"]["Sat"]
+    assert after["state"] == before["state"] and after["epoch_tdb_seconds_past_j2000"] == \
+        before["epoch_tdb_seconds_past_j2000"]
