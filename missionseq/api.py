@@ -45,8 +45,9 @@ class Mission:
                            analysis=AnalysisOptions(resume=resume, overwrite=overwrite))
 
 
-def load(path: str | Path) -> Mission:
+def load(path: str | Path, *, include_path=()) -> Mission:
     """Parse and check ``path``; raise :class:`~missionseq.lang.diagnostics.ScriptError` listing every
-    problem found."""
+    problem found. ``#Include`` reads files under the script's folder and under the folders of
+    ``include_path`` (error E010 for any other)."""
     path = Path(path)
-    return Mission(path, check(parse_file(path)))
+    return Mission(path, check(parse_file(path, include_path)))

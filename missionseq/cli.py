@@ -23,9 +23,13 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("check", help="parse and check scripts without running them")
     c.add_argument("files", nargs="+", type=Path)
     c.add_argument("-q", "--quiet", action="store_true", help="print errors only, no warnings")
+    c.add_argument("--include-path", action="append", type=Path, default=[], metavar="DIR",
+                   help="a folder #Include may read besides the script's own folder tree (repeatable)")
     r = sub.add_parser("run", help="run a script")
     r.add_argument("file", type=Path)
     r.add_argument("--out", type=Path, default=None, help="output folder (default output/<script stem>/)")
+    r.add_argument("--include-path", action="append", type=Path, default=[], metavar="DIR",
+                   help="a folder #Include may read besides the script's own folder tree (repeatable)")
     r.add_argument("-q", "--quiet", action="store_true",
                    help="no progress bar, no summary (warnings and errors are still printed)")
     r.add_argument("--workers", type=int, default=None,
@@ -40,7 +44,7 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _check(files: list[Path], quiet: bool) -> int:
+def _check(files: list[Path], quiet: bool, include_path: list[Path] = ()) -> int:
     from missionseq.lang.checker import check
     from missionseq.lang.diagnostics import ScriptError, SourceCache
     from missionseq.lang.parser import parse_file
@@ -49,7 +53,7 @@ def _check(files: list[Path], quiet: bool) -> int:
     cache = SourceCache()
     for f in files:
         try:
-            checked = check(parse_file(f))
+            checked = check(parse_file(f, include_path))
         except ScriptError as exc:
             print(exc.render(cache), file=sys.stderr)
             status = 1
@@ -67,7 +71,7 @@ def _run(args) -> int:
 
     cache = SourceCache()
     try:
-        mission = load(args.file)
+        mission = load(args.file, include_path=args.include_path)
     except ScriptError as exc:
         print(exc.render(cache), file=sys.stderr)
         return 1
@@ -156,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         if args.command == "check":
-            return _check(args.files, args.quiet)
+            return _check(args.files, args.quiet, args.include_path)
         return _run(args)
     except MissionseqError as exc:  # an error without a better place to be reported
         print(f"error: {exc}", file=sys.stderr)

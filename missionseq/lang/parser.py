@@ -34,6 +34,7 @@ E006  a condition where a value is expected (``x = (a < b)``) or a value where a
 E007  an array dimension in ``Create Array`` that is not a positive integer
 E008  expression nested too deeply
 E009  a number too large to represent (beyond about 1.8e308)
+E010  ``#Include`` of a file outside the main script's folder tree and the include path
 E099  internal parser error (a bug: please report it)
 ====  ==========================================================================================
 """
@@ -867,6 +868,8 @@ class _Session:
     files: list[str] = field(default_factory=list)
     stack: list[Path] = field(default_factory=list)
     unquoted: set[Span] = field(default_factory=set)
+    #: folders (resolved) whose trees #Include may read: the main script's folder and the include path
+    roots: list[Path] = field(default_factory=list)
 
     # -- files --------------------------------------------------------------------------------
     def fragment(self, text: str, file: str, base_dir: Path) -> list:
@@ -967,6 +970,13 @@ class _Session:
             resolved = path.resolve()
         except (OSError, RuntimeError) as e:
             self.bag.error("E003", f"cannot resolve #Include file '{rel}': {e}", span)
+            return []
+        if self.roots and not any(resolved.is_relative_to(r) for r in self.roots):
+            # checked before the file is opened: nothing of it is read or shown, existing or not
+            where = " or ".join(f"'{r}'" for r in self.roots)
+            self.bag.error("E010", f"#Include file '{rel}' is outside the script's folder tree ({where})", span,
+                           hint="an #Include reads only files under the main script's folder; add another folder "
+                                "with --include-path DIR (Python: include_path=[...])")
             return []
         if resolved in self.stack:
             chain = " -> ".join(p.name for p in [*self.stack[self.stack.index(resolved):], resolved])
@@ -1094,7 +1104,8 @@ def _end_span(file: str, text: str) -> Span:
     return Span(file, 1, 1, len(lines), len(lines[-1]) + 1)
 
 
-def parse_text(text: str, file: str = "<string>", *, include_root: Path | None = None) -> ast.Script:
+def parse_text(text: str, file: str = "<string>", *, include_root: Path | None = None,
+               include_path: "Sequence[str | Path]" = ()) -> ast.Script:
     """Parse a mission script.
 
     Parameters
@@ -1105,7 +1116,11 @@ def parse_text(text: str, file: str = "<string>", *, include_root: Path | None =
         Name used in spans and diagnostics (a path, or ``"<string>"``).
     include_root
         Folder that relative ``#Include`` paths of this text are resolved against; default: the
-        folder of ``file`` (the current folder for ``"<string>"``).
+        folder of ``file`` (the current folder for ``"<string>"``). An ``#Include`` may only read
+        files inside this folder's tree (after following symbolic links) or inside a folder of
+        ``include_path``; any other is error E010, raised before the file is opened.
+    include_path
+        Further folders whose trees ``#Include`` may read (the CLI's ``--include-path``).
 
     Returns
     -------
@@ -1120,6 +1135,7 @@ def parse_text(text: str, file: str = "<string>", *, include_root: Path | None =
     session = _Session()
     try:
         base = Path(include_root) if include_root is not None else Path(file).parent
+        session.roots = [Path(r).resolve() for r in (base, *include_path)]
         if not file.startswith("<"):
             try:
                 session.stack.append(Path(file).resolve())
@@ -1140,8 +1156,11 @@ def parse_text(text: str, file: str = "<string>", *, include_root: Path | None =
         ]) from e
 
 
-def parse_file(path: str | Path) -> ast.Script:
+def parse_file(path: str | Path, include_path: "Sequence[str | Path]" = ()) -> ast.Script:
     """Read and parse a script file (UTF-8; undecodable bytes are reported as bad characters).
+
+    ``#Include`` reads files under the script's folder and under the folders of ``include_path``
+    (see :func:`parse_text`).
 
     Raises
     ------
@@ -1154,4 +1173,4 @@ def parse_file(path: str | Path) -> ast.Script:
     except OSError as e:
         raise ScriptError([Diagnostic("E003", f"cannot read script file: {e.strerror or e}",
                                       Span(str(path), 1, 1, 1, 1))]) from None
-    return parse_text(text, str(path), include_root=p.parent)
+    return parse_text(text, str(path), include_root=p.parent, include_path=include_path)

@@ -157,7 +157,7 @@ def test_the_analyze_blocks_sample_the_stored_covariance(run):
 def test_lunar_planning_epoch_example_runs(tmp_path):
     """The study's planning-epoch OD (translunar coast, Earth-Moon-Sun point masses): both strategies
     see the same passes, and adding two-way range to the Doppler (without biases) shrinks every σ."""
-    path = EXAMPLE.parent / "od_lunar_planning.mission"
+    path = EXAMPLE.parents[1] / "lunar_cubesat" / "od_lunar_planning.mission"
     results = missionseq.load(path).run(out=tmp_path)
     assert results["status"] == "completed"
     doppler, ranging = results["estimation"]
