@@ -122,6 +122,8 @@ def initial_world(res: Resources, frames) -> World:
         v = res.values[name]
         fmt = str(v["DateFormat"])
         epoch_value = v["Epoch"]
+        if "Epoch" not in res.spans.get(name, {}):  # GMAT's default epoch, whatever the DateFormat
+            fmt, epoch_value = "TAIModJulian", 21545.0
         try:
             epoch = to_tdb(epoch_value if isinstance(epoch_value, str) and fmt.endswith("Gregorian")
                            else float(epoch_value), fmt)

@@ -42,12 +42,14 @@ from typing import Iterable
 from missionseq.lang import ast as A
 from missionseq.lang import estimation_check
 from missionseq.lang.diagnostics import DiagnosticBag, did_you_mean
+from missionseq.lang.epochs import epoch_problem
 from missionseq.lang.span import Span
 from missionseq.model import schema as S
 from missionseq.model.matrix_checks import psd_problem
 from missionseq.model.parameters import (
     APSIS_PARAMETERS, BODY_OR_FRAME, BURN_PARAMETERS, SPACECRAFT_PARAMETERS, TANK_PARAMETERS, ParamRef,
 )
+from missionseq.model.schema import EPOCH_FORMATS
 
 #: Scalar functions: name -> number of arguments.
 SCALAR_FUNCTIONS = {
@@ -144,11 +146,48 @@ class _Checker:
             if isinstance(stmt, A.FieldAssign):
                 self._field_assign(stmt)
         self._collect_hardware()
+        self._check_epochs()
         sub_params = self._subscriber_params()
         self._block(self.script.mission, stack=())
         self.bag.raise_if_errors()
         return CheckedScript(self.script, self.objects, self.assignments, self.refs, self.calls,
                              list(self.bag.warnings), self.hardware_owner, sub_params)
+
+    def _check_epochs(self) -> None:
+        """Every epoch field (``Sat.Epoch``, an estimator's ``InitialEpoch``) against its object's final
+        ``DateFormat``/``EpochFormat``, as the run reads them (pure-Python calendar rules)."""
+        for name, assigns in self.assignments.items():
+            spec = S.TYPES.get(self.objects[name].type_name)
+            if spec is None:
+                continue
+            epoch_fields = [f for f, fs in spec.fields.items() if fs.kind == "epoch"]
+            if not epoch_fields:
+                continue
+            fmt_field = "DateFormat" if "DateFormat" in spec.fields else "EpochFormat"
+            last = {path[0]: (value, sp) for path, value, sp in assigns if len(path) == 1}
+            fmt = (self._bare_name(last[fmt_field][0]) if fmt_field in last
+                   else spec.fields[fmt_field].default if fmt_field in spec.fields else None)
+            for f in epoch_fields:
+                if f not in last:  # a default epoch is GMAT's 21545 TAIModJulian in any DateFormat
+                    continue
+                value = last[f][0]
+                literal = value.value if isinstance(value, A.String) else self._literal_number(value)
+                if literal is None or not isinstance(fmt, str):
+                    continue
+                problem = epoch_problem(literal, fmt)
+                if problem is not None:
+                    self.bag.error("E105", f"{name}.{f} ({fmt}): {problem}", value.span)
+
+    def _epoch_literal(self, ref: ParamRef | None, value: A.Expr | None) -> None:
+        """A literal given to an epoch parameter in the mission (``Sat.UTCGregorian = '...'``, a stop)."""
+        if ref is None or ref.kind != "sc" or ref.name not in EPOCH_FORMATS or value is None:
+            return
+        literal = value.value if isinstance(value, A.String) else self._literal_number(value)
+        if literal is None:
+            return
+        problem = epoch_problem(literal, ref.name)
+        if problem is not None:
+            self.bag.error("E105", f"{ref.label}: {problem}", value.span)
 
     def _subscriber_params(self) -> dict[tuple[str, str], list]:
         """Resolve the parameters listed in ReportFile.Add and XYPlot.XVariable/YVariables."""
@@ -516,6 +555,8 @@ class _Checker:
             case A.Assign():
                 self._assign_target(s.target)
                 self._expr(s.value)
+                if isinstance(s.target, A.Name):
+                    self._epoch_literal(self.refs.get(s.target), s.value)
             case A.Propagate():
                 self._propagate(s)
             case A.Maneuver():
@@ -717,6 +758,7 @@ class _Checker:
                 self.bag.error("E115", f"stopping condition '{st.param.dotted}' needs a value (= ...)", st.param.span)
             else:
                 self._expr(st.value)
+                self._epoch_literal(ref, st.value)
 
     def _cond(self, c: A.Cond) -> None:
         if isinstance(c, A.Logical):
