@@ -32,6 +32,7 @@ W204    GMAT optimizer runs on IPOPT
 W205    output path escapes the output folder (written there by base name)
 W206    covariance repaired (opt-in ``CovarianceRepair``)
 W207    a real GMAT field missionseq does not model (attitude, estimation, mass properties): ignored
+W208    the script has no mission sequence: a run executes nothing
 ======  =====================================================================
 """
 from __future__ import annotations
@@ -149,6 +150,12 @@ class _Checker:
         self._check_epochs()
         sub_params = self._subscriber_params()
         self._block(self.script.mission, stack=())
+        if not self.script.mission:
+            what = ("its mission sequence is empty" if self.script.has_mission_sequence
+                    else "it has no BeginMissionSequence and no commands")
+            self.bag.warn("W208", f"the script has no mission sequence ({what}): a run executes nothing",
+                          self.script.span, "add commands after BeginMissionSequence, such as "
+                                            "Propagate Prop(Sat) {Sat.ElapsedDays = 1}")
         self.bag.raise_if_errors()
         return CheckedScript(self.script, self.objects, self.assignments, self.refs, self.calls,
                              list(self.bag.warnings), self.hardware_owner, sub_params)

@@ -113,3 +113,14 @@ def test_a_zero_length_propagate_is_a_no_op_with_progress_on(tmp_path, capsys):
                         progress=True)["spacecraft"]["Sat"]
     assert after["state"] == before["state"] and after["epoch_tdb_seconds_past_j2000"] == \
         before["epoch_tdb_seconds_past_j2000"]
+
+
+# ---------------------------------------------------------------- item 10: an empty script
+@pytest.mark.parametrize("text", ["", "% only a comment\n", "Create Spacecraft Sat\nBeginMissionSequence\n"])
+def test_a_script_without_mission_sequence_warns(tmp_path, text):
+    # main: "completed", silently
+    script = tmp_path / "empty.mission"
+    script.write_text(text)
+    for cmd in (["check", str(script)], ["run", str(script), "--out", str(tmp_path / "o"), "-q"]):
+        r = _cli(*cmd)
+        assert r.returncode == 0 and "warning[W208]: the script has no mission sequence" in r.stderr, r.stderr
