@@ -52,6 +52,7 @@ class OutputManager:
         self._ephem: dict[str, _Series] = {}
         self._xy: dict[str, tuple[list, dict[str, list]]] = {}
         self._orbit: dict[str, dict[str, list]] = {}
+        self._fuel: dict[str, list[dict[str, float]]] = {}
         checked = res.checked
         self.report_files = checked.of_type("ReportFile")
         self.ephemeris_files = [e for e in checked.of_type("EphemerisFile") if res.get(e, "WriteEphemeris", True)]
@@ -93,8 +94,12 @@ class OutputManager:
             return
         self.writer(rf).report(names, values)
 
-    def publish(self, world, sc_names, samples_t: np.ndarray, samples_rv: dict[str, np.ndarray]) -> None:
-        """Data at propagation steps: ``samples_rv[sc]`` is (k,6) internal states at ``samples_t``."""
+    def publish(self, world, sc_names, samples_t: np.ndarray, samples_rv: dict[str, np.ndarray],
+                samples_fuel: dict[str, list[dict[str, float]]] | None = None) -> None:
+        """Data at propagation steps: ``samples_rv[sc]`` is (k,6) internal states at ``samples_t``;
+        ``samples_fuel[sc][i]`` the fuel of each tank at sample ``i`` (absent: the masses did not
+        change, the spacecraft's current fuel holds at every sample)."""
+        self._fuel = samples_fuel or {}
         if self.ctx.silent:
             return
         on = world.subscribers_on
@@ -157,21 +162,29 @@ class OutputManager:
                 if info.dependency != "none":
                     cols.append(list(orbit_values(ref, t, samples_rv[ref.owner], self.frames)))
                     continue
-            cols.append([self._values_at(world, [ref], ti, {k: v[i] for k, v in samples_rv.items()})[0]
+            fuel = self._fuel
+            cols.append([self._values_at(world, [ref], ti, {k: v[i] for k, v in samples_rv.items()},
+                                         {k: f[i] for k, f in fuel.items()})[0]
                          for i, ti in enumerate(t)])
         return cols
 
-    def _values_at(self, world, refs, t, states: dict[str, np.ndarray]):
+    def _values_at(self, world, refs, t, states: dict[str, np.ndarray], fuel: dict | None = None):
+        """``refs`` read with the spacecraft at epoch ``t``: their states and tank fuel at that epoch."""
         saved = {}
         for name, rv in states.items():
             sc = world.spacecraft[name]
-            saved[name] = (sc.epoch, sc.rv)
+            saved[name] = (sc.epoch, sc.rv, {k: tk.fuel_mass for k, tk in sc.tanks.items()})
             sc.epoch, sc.rv = float(t), rv
+            for k, v in (fuel or {}).get(name, {}).items():
+                sc.tanks[k].fuel_mass = v
         try:
             return [np.nan if r is None else params.read(r, world, self.frames) for r in refs]
         finally:
-            for name, (ep, rv) in saved.items():
-                world.spacecraft[name].epoch, world.spacecraft[name].rv = ep, rv
+            for name, (ep, rv, tanks) in saved.items():
+                sc = world.spacecraft[name]
+                sc.epoch, sc.rv = ep, rv
+                for k, v in tanks.items():
+                    sc.tanks[k].fuel_mass = v
 
     # ---------------------------------------------------------------- end of run
     def close(self) -> None:

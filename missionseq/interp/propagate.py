@@ -240,6 +240,7 @@ class PropagationService:
     def _finish(self, names, sats, out, central: str, masses0: np.ndarray) -> None:
         ex = self.ex
         t = float(out.t)
+        start = [({k: tk.fuel_mass for k, tk in sc.tanks.items()}, float(masses0[i])) for i, sc in enumerate(sats)]
         for i, (n, sc) in enumerate(zip(names, sats)):
             sc.epoch = t
             sc.rv = self._from_central(out.states[i][None, :], np.array([t]), central)[0].copy()
@@ -248,7 +249,26 @@ class PropagationService:
         if self._recording() and len(out.samples_t):
             st = np.asarray(out.samples_t)
             samples = {n: self._from_central(out.samples_states[:, i, :], st, central) for i, n in enumerate(names)}
-            ex.outputs.publish(ex.world, names, st, samples)
+            fuel = {n: self._fuel_rows(sc, *start[i], out.samples_masses[:, i]) for i, (n, sc) in enumerate(zip(names, sats))}
+            ex.outputs.publish(ex.world, names, st, samples, {n: f for n, f in fuel.items() if f is not None})
+
+    def _fuel_rows(self, sc, fuel0: dict, m0: float, masses: np.ndarray):
+        """Each tank's fuel at every sample (the fuel burnt by then drawn as :meth:`_draw_fuel` draws
+        it), or None if the mass did not change."""
+        if not sc.tanks or np.all(masses == m0):
+            return None
+        end = {k: tk.fuel_mass for k, tk in sc.tanks.items()}
+        rows = []
+        try:
+            for m in masses:
+                for k, v in fuel0.items():
+                    sc.tanks[k].fuel_mass = v
+                self._draw_fuel(sc, float(m0 - m))
+                rows.append({k: tk.fuel_mass for k, tk in sc.tanks.items()})
+        finally:
+            for k, v in end.items():
+                sc.tanks[k].fuel_mass = v
+        return rows
 
     def _draw_fuel(self, sc, used: float) -> None:
         if used == 0.0:

@@ -124,3 +124,67 @@ def test_a_script_without_mission_sequence_warns(tmp_path, text):
     for cmd in (["check", str(script)], ["run", str(script), "--out", str(tmp_path / "o"), "-q"]):
         r = _cli(*cmd)
         assert r.returncode == 0 and "warning[W208]: the script has no mission sequence" in r.stderr, r.stderr
+
+
+# ---------------------------------------------------------------- item 4: ReportFile rows at their epoch
+BURN = """Create Spacecraft Sat
+Sat.DateFormat = UTCGregorian
+Sat.Epoch = '01 Jan 2025 12:00:00.000'
+Sat.SMA = 7000
+Sat.ECC = 0
+Sat.INC = 28.5
+Sat.DryMass = 500
+Sat.Tanks = {Fuel}
+Sat.Thrusters = {Engine}
+Create ChemicalTank Fuel
+Fuel.FuelMass = 400
+Create ChemicalThruster Engine
+Engine.CoordinateSystem = Local
+Engine.Origin = Earth
+Engine.Axes = VNB
+Engine.ThrustDirection1 = 1
+Engine.DecrementMass = true
+Engine.Tank = {Fuel}
+Engine.C1 = 2000
+Engine.K1 = 300
+Create FiniteBurn Raise
+Raise.Thrusters = {Engine}
+Create Propagator P
+P.Accuracy = 1e-12
+P.MaxStep = 30
+Create ReportFile Steps
+Steps.Precision = 16
+Steps.Add = {Sat.ElapsedSecs, Sat.TotalMass, Sat.Fuel.FuelMass, Sat.DryMass, Sat.X, Sat.Y, Sat.Z, Sat.VX, Sat.VY, Sat.VZ, Sat.Earth.RMAG, Sat.Earth.SMA}
+Create ReportFile After
+After.Precision = 16
+BeginMissionSequence
+BeginFiniteBurn Raise(Sat)
+Propagate P(Sat) {Sat.ElapsedSecs = 300}
+EndFiniteBurn Raise(Sat)
+Report After Sat.TotalMass Sat.Fuel.FuelMass Sat.X Sat.VY
+Propagate P(Sat) {Sat.ElapsedSecs = 120}
+"""
+
+
+def test_report_rows_during_a_finite_burn_hold_the_mass_at_their_own_epoch(tmp_path):
+    # main: TotalMass and FuelMass columns held the end-of-Propagate value on every row, t = 0 included
+    _run(BURN, tmp_path)
+    rows = np.array([[float(x) for x in ln.split()] for ln in (tmp_path / "Steps.txt").read_text().splitlines()[1:]
+                     if ln.strip()])
+    t, total, fuel, dry = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
+    burn = np.flatnonzero(np.r_[True, np.diff(t) > 0] & (np.cumsum(t == 0) == 1))  # the first Propagate's rows
+    coast = np.arange(burn[-1] + 1, len(t))
+    assert len(burn) > 5 and len(coast) > 2
+    mdot = 2000.0 / (9.81 * 300.0)  # kg/s: F / (g Isp), GMAT's g = 9.81 m/s^2, constant thrust
+    assert total[burn] == pytest.approx(900.0 - mdot * t[burn], abs=1e-9)  # row by row, t = 0 included
+    assert fuel[burn] == pytest.approx(400.0 - mdot * t[burn], abs=1e-9)
+    assert np.all(dry == 500.0) and total == pytest.approx(dry + fuel, abs=1e-9)
+    assert total[coast] == pytest.approx(900.0 - mdot * 300.0, abs=1e-9)  # engine off: constant
+    # the orbit columns of a row belong to the same epoch as its mass (RMAG from X, Y, Z of that row)
+    assert rows[:, 10] == pytest.approx(np.linalg.norm(rows[:, 4:7], axis=1), rel=1e-14)
+    mu = 398600.4415
+    r, v = rows[:, 10], np.linalg.norm(rows[:, 7:10], axis=1)
+    assert rows[:, 11] == pytest.approx(1.0 / (2.0 / r - v * v / mu), rel=1e-10)
+    # the Report command after the burn prints what the last burn row holds
+    after = [float(x) for x in (tmp_path / "After.txt").read_text().splitlines()[1].split()]
+    assert after == pytest.approx([total[burn[-1]], fuel[burn[-1]], rows[burn[-1], 4], rows[burn[-1], 8]], rel=1e-15)
