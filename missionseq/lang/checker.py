@@ -25,6 +25,7 @@ E114    command the engine cannot execute
 E115    stopping condition problem (no value; spacecraft not propagated)
 E116    bad ``Create Array`` dimensions / index
 E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis`` (no measurements, propagator, span, error model or noise)
+E118    a value that needs physics missionseq does not model (drag, tides, relativity, user forces, blow-down)
 W201    unknown resource type (accepted, ignored)
 W202    GUI-only field (ignored)
 W203    plot-only command (ignored)
@@ -33,6 +34,7 @@ W205    output path escapes the output folder (written there by base name)
 W206    covariance repaired (opt-in ``CovarianceRepair``)
 W207    a real GMAT field missionseq does not model (attitude, estimation, mass properties): ignored
 W208    the script has no mission sequence: a run executes nothing
+W209    a power system: only InitialMaxPower is modelled
 ======  =====================================================================
 """
 from __future__ import annotations
@@ -227,6 +229,10 @@ class _Checker:
             self._warned_types.add(tname)
             self.bag.warn("W201", f"resource type '{tname}' is not modelled by missionseq; it is ignored",
                           stmt.type_span)
+        if tname in ("SolarPowerSystem", "NuclearPowerSystem"):
+            self.bag.warn("W209", f"{tname}: only InitialMaxPower is modelled (a constant power for FixedEfficiency "
+                                  "thrusters); the power margin, bus load, decay, solar coefficients and the "
+                                  "thrusters' usable-power limits are not applied", stmt.type_span)
         for cn in stmt.names:
             prev = self.objects.get(cn.name)
             if prev is not None:
@@ -269,8 +275,24 @@ class _Checker:
                 self.bag.warn("W207", f"{obj.type_name} field '{key[1]}' is accepted but not modelled by "
                                       "missionseq; it is ignored", stmt.target.span)
             return
-        if self._check_value(spec, stmt.value, ".".join(parts), obj):
+        if self._check_value(spec, stmt.value, ".".join(parts), obj) and self._modelled(spec, stmt, parts):
             self.assignments.setdefault(obj.name, []).append((tuple(parts[1:]), stmt.value, stmt.span))
+
+    def _modelled(self, spec: S.FieldSpec, stmt: A.FieldAssign, parts) -> bool:
+        """A value that would switch on physics missionseq does not model is an error (E118): a force
+        named in a script and not applied would be the worst kind of silent result."""
+        if not spec.physics:
+            return True
+        v = stmt.value
+        text = "{}" if isinstance(v, A.ListLit) and not v.items else self._bare_name(v)
+        if text is not None and text.lower() in (m.lower() for m in spec.modelled):
+            return True
+        shown = f"'{text}'" if text is not None else "this value"
+        self.bag.error("E118", f"{'.'.join(parts)} = {shown} needs {spec.physics}, which missionseq does not "
+                               f"model; the run would silently leave it out", v.span,
+                       f"remove the line or set {' or '.join(spec.modelled)} (docs/dynamics.md lists the "
+                       "forces that are modelled)")
+        return False
 
     def _assign_array_element(self, obj: ObjectInfo, stmt: A.FieldAssign) -> None:
         """``A(i, j) = v`` in the resource section: literal 1-based indices within the dimensions."""

@@ -48,6 +48,10 @@ class FieldSpec:
     lo_open: bool = False
     shape: tuple[int, ...] | None = None
     doc: str = ""
+    #: physics this field would switch on that missionseq does not model ("" if none): a value
+    #: other than those in ``modelled`` is error E118, never silently ignored
+    physics: str = ""
+    modelled: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,6 +96,14 @@ def _list(*types, default=(), builtins=(), doc=""):
 
 def _str(default="", doc=""):
     return FieldSpec("string", default, doc=doc)
+
+
+def _physics(spec: FieldSpec, physics: str, *modelled: str) -> FieldSpec:
+    """``spec`` for a field whose other values would switch on ``physics`` (not modelled): E118."""
+    from dataclasses import replace
+
+    note = f"only {', '.join(modelled) or 'unset'} (other values would need {physics}, not modelled: E118)"
+    return replace(spec, physics=physics, modelled=tuple(modelled), doc=(spec.doc + "; " if spec.doc else "") + note)
 
 
 GUI = FieldSpec("gui")
@@ -178,7 +190,8 @@ _TANK_COMMON.update(_MASS_PROPERTIES)
 CHEMICAL_TANK = TypeSpec("ChemicalTank", {
     **_TANK_COMMON, "Pressure": _real(1500.0, lo=0.0), "Temperature": _real(20.0),
     "RefTemperature": _real(20.0), "Volume": _real(0.75, lo=0.0), "FuelDensity": _real(1260.0, lo=0.0),
-    "PressureModel": _enum("PressureRegulated", "PressureRegulated", "BlowDown"),
+    "PressureModel": _physics(_enum("PressureRegulated", "PressureRegulated", "BlowDown"),
+                              "a tank pressure that falls as fuel is used (blow-down)", "PressureRegulated"),
 })
 ELECTRIC_TANK = TypeSpec("ElectricTank", dict(_TANK_COMMON))
 
@@ -233,22 +246,24 @@ FINITE_BURN = TypeSpec("FiniteBurn", {
 
 _GRAVITY_FIELD = {
     "Degree": _int(4, lo=0, hi=360), "Order": _int(4, lo=0, hi=360),
-    "PotentialFile": _str("JGM2.cof"), "StmLimit": _int(100, lo=0), "TideModel": _enum("None", "None", "Solid", "SolidAndPole"),
+    "PotentialFile": _str("JGM2.cof"), "StmLimit": _int(100, lo=0),
+    "TideModel": _physics(_enum("None", "None", "Solid", "SolidAndPole"), "solid-Earth and pole tides", "None"),
 }
 FORCE_MODEL = TypeSpec("ForceModel", {
     "CentralBody": _ref(default="Earth", builtins=CELESTIAL_BODIES),
     "PrimaryBodies": _list(builtins=CELESTIAL_BODIES, default=None),
     "PointMasses": _list(builtins=CELESTIAL_BODIES, default=None),
-    "Drag": _enum("None", "None"), "SRP": FieldSpec("bool", False),
-    "RelativisticCorrection": FieldSpec("bool", False),
+    "Drag": _physics(ANY, "atmospheric drag", "None"), "SRP": FieldSpec("bool", False),
+    "RelativisticCorrection": _physics(FieldSpec("bool", False), "the relativistic correction", "false", "off"),
     "ErrorControl": _enum("RSSStep", "RSSStep", "RSSState", "LargestStep", "LargestState", "None"),
-    "UserDefined": ANY,
+    "UserDefined": _physics(ANY, "user-defined forces", "{}"),
 }, nested={
     "GravityField": _GRAVITY_FIELD,
     "SRP": {"Flux": _real(1367.0, lo=0.0, doc="W/m^2 at 1 AU"), "Nominal_Sun": _real(149597870.691, lo=0.0),
             "SRPModel": _enum("Spherical", "Spherical"), "Flux_Pressure": _real(4.55982118135874e-06)},
-    "Drag": {"AtmosphereModel": ANY, "F107": ANY, "F107A": ANY, "MagneticIndex": ANY,
-             **_unmodelled("CSSISpaceWeatherFile", "DensityModel", "DragModel", "HistoricWeatherSource",
+    "Drag": {"AtmosphereModel": _physics(ANY, "atmospheric drag", "None"),
+             **_unmodelled("F107", "F107A", "MagneticIndex",
+                           "CSSISpaceWeatherFile", "DensityModel", "DragModel", "HistoricWeatherSource",
                            "InputFile", "PredictedWeatherSource", "SchattenErrorModel", "SchattenFile",
                            "SchattenTimingModel")},
 })

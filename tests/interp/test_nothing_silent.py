@@ -188,3 +188,41 @@ def test_report_rows_during_a_finite_burn_hold_the_mass_at_their_own_epoch(tmp_p
     # the Report command after the burn prints what the last burn row holds
     after = [float(x) for x in (tmp_path / "After.txt").read_text().splitlines()[1].split()]
     assert after == pytest.approx([total[burn[-1]], fuel[burn[-1]], rows[burn[-1], 4], rows[burn[-1], 8]], rel=1e-15)
+
+
+# ---------------------------------------------------------------- item 3: physics named and not applied
+@pytest.mark.parametrize("line, col_of", [
+    ("FM.Drag.AtmosphereModel = Exponential", "Exponential"),
+    ("FM.Drag.AtmosphereModel = MSISE90", "MSISE90"),
+    ("FM.Drag = JacchiaRoberts", "JacchiaRoberts"),
+    ("FM.RelativisticCorrection = On", "On"),
+    ("FM.GravityField.Earth.TideModel = SolidAndPole", "SolidAndPole"),
+    ("FM.UserDefined = {MyForce}", "{MyForce}"),
+    ("Tank.PressureModel = BlowDown", "BlowDown"),
+])
+def test_a_force_the_engine_does_not_model_is_a_positioned_error(line, col_of):
+    # main: FM.Drag.AtmosphereModel accepted any value; a 1-day LEO run with Exponential ended on the
+    # state of a run with None (drag silently left out); the other settings were ignored the same way
+    text = ("Create Spacecraft Sat\nCreate ChemicalTank Tank\nCreate ForceModel FM\nFM.PointMasses = {Earth}\n"
+            f"{line}\nCreate Propagator P\nP.FM = FM\nBeginMissionSequence\nPropagate P(Sat) {{Sat.ElapsedDays = 1}}\n")
+    with pytest.raises(ScriptError) as err:
+        check(parse_text(text, "drag.mission"))
+    (d,) = err.value.diagnostics
+    assert (d.code, d.span.line, d.span.col) == ("E118", 5, line.index(col_of) + 1)
+    assert "does not model" in d.message
+
+
+@pytest.mark.parametrize("line", ["FM.Drag.AtmosphereModel = None", "FM.Drag = None", "FM.RelativisticCorrection = Off",
+                                  "FM.GravityField.Earth.TideModel = None", "FM.UserDefined = {}",
+                                  "Tank.PressureModel = PressureRegulated"])
+def test_the_settings_that_leave_the_physics_unchanged_still_load(line):
+    text = (f"Create Spacecraft Sat\nCreate ChemicalTank Tank\nCreate ForceModel FM\n{line}\n"
+            "BeginMissionSequence\n")
+    check(parse_text(text, "ok.mission"))
+
+
+def test_space_weather_fields_and_power_systems_warn_that_they_are_not_modelled():
+    text = ("Create ForceModel FM\nFM.Drag.F107 = 150\nFM.Drag.MagneticIndex = 3\nCreate SolarPowerSystem SPS\n"
+            "BeginMissionSequence\n")
+    codes = [d.code for d in check(parse_text(text, "w.mission")).warnings]
+    assert codes.count("W207") == 2 and codes.count("W209") == 1
