@@ -91,6 +91,7 @@ def _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_war
 
 
 def _results(checked, ex, ctx, status, error, wall) -> dict:
+    from missionseq.io.runjson import spacecraft_record
     from missionseq.time import from_tdb
 
     world = ex.world
@@ -100,12 +101,10 @@ def _results(checked, ex, ctx, status, error, wall) -> dict:
     spacecraft = {}
     for name, sc in world.spacecraft.items():
         rv = ex.frames.from_internal(sc.rv, sc.epoch, EARTH_FRAME)
-        spacecraft[name] = {
-            "epoch_utc": _utc_or_none(sc.epoch), "epoch_tdb_mjd": from_tdb(sc.epoch, "TDBModJulian"),
-            "epoch_tdb_seconds_past_j2000": sc.epoch, "frame": EARTH_FRAME,
-            "state": [float(x) for x in rv], "total_mass": sc.total_mass, "dry_mass": sc.dry_mass,
-            "tanks": {k: t.fuel_mass for k, t in sc.tanks.items()},
-        }
+        spacecraft[name] = spacecraft_record(
+            epoch_utc=_utc_or_none(sc.epoch), epoch_tdb_mjd=from_tdb(sc.epoch, "TDBModJulian"), epoch_tdb_s=sc.epoch,
+            frame=EARTH_FRAME, state=rv, total_mass_kg=sc.total_mass, dry_mass_kg=sc.dry_mass,
+            tanks_kg={k: t.fuel_mass for k, t in sc.tanks.items()})
     out = {
         "script": checked.script.path, "status": status, "variables": variables, "spacecraft": spacecraft,
         "solvers": ctx.solver_results, "analyses": ctx.analysis_results, "outputs": list(ctx.outputs),

@@ -1,6 +1,7 @@
 """``run.json``: the machine-readable record every run writes to its output folder.
 
-Schema (version 1; every key is always present, in this order)::
+Schema (version 1; the keys of ``RUN_KEYS`` are always present, in this order; then the
+interpreter's keys)::
 
     {
       "schema": "missionseq.run/1",
@@ -8,16 +9,18 @@ Schema (version 1; every key is always present, in this order)::
       "status": "completed" | "stopped" | "failed" | "interrupted",
       "variables": {"dv": 1.23, "A": [[1.0, 2.0], [3.0, 4.0]], "Name": "text", ...},
       "spacecraft": {
-        "Sat": {"epoch_utc": "2026-01-05T12:00:00.000", "epoch_tdb_s": 8.20e8,
-                "state_EarthMJ2000Eq": [x, y, z, vx, vy, vz],      # km, km/s
-                "mass_kg": {"total": 1000.0, "dry": 850.0, "tanks": {"Tank1": 150.0}}},
+        "Sat": {"epoch_utc": "2026-01-05T12:00:00.000000", "epoch_tdb_mjd": 30321.5,
+                "epoch_tdb_seconds_past_j2000": 8.2e8, "frame": "EarthMJ2000Eq",
+                "state": [x, y, z, vx, vy, vz],                   # km, km/s, in "frame"
+                "total_mass": 1000.0, "dry_mass": 850.0, "tanks": {"Tank1": 150.0}},
         ...
       },
-      "solvers": [{"name": "DC", "type": "DifferentialCorrector", "converged": true, ...}],
-      "analyses": [{"name": "UT", "type": "UnscentedTransform", ...}],
-      "outputs": [{"resource": "Rpt", "type": "ReportFile", "path": "Rpt.txt"}, ...],
-      "warnings": ["..."],
-      ...any further keys the interpreter adds, after these
+      "solvers": [{"label": "...", "solver": "DC", "kind": "Target", "converged": true, ...}],
+      "analyses": [{"label": "...", "method": "UnscentedTransform", ...}],
+      "outputs": ["out/Rpt.txt", ..., "out/run.json"],        # paths of the files written
+      "warnings": ["file:line:col: warning[W205]: ...", ...],
+      "wall_s": 1.2, "estimation": [...], "unconverged": ["Target label", ...],
+      "error": {"code": "R201", "message": "...", "where": "file:line:col"}   # failed runs only
     }
 
 Conversion rules (:func:`to_jsonable`): numpy scalars become Python numbers, arrays nested lists,
@@ -91,31 +94,35 @@ def to_jsonable(obj: Any) -> Any:
     raise TypeError(f"no JSON form for {type(obj).__name__}: {obj!r}")
 
 
-def spacecraft_record(*, epoch_utc: str, epoch_tdb_s: float, state: np.ndarray,
-                      total_mass_kg: float, dry_mass_kg: float,
-                      tanks_kg: Mapping[str, float] | None = None) -> dict[str, Any]:
-    """One entry of ``run.json["spacecraft"]``.
+def spacecraft_record(*, epoch_utc: str | None, epoch_tdb_mjd: float, epoch_tdb_s: float, state: np.ndarray,
+                      total_mass_kg: float, dry_mass_kg: float, tanks_kg: Mapping[str, float] | None = None,
+                      frame: str = "EarthMJ2000Eq") -> dict[str, Any]:
+    """One entry of ``run.json["spacecraft"]`` (what every run writes for each spacecraft).
 
     Parameters
     ----------
-    epoch_utc : str
-        Final epoch, UTC, ISO 8601 (``'2026-01-05T12:00:00.000'``).
+    epoch_utc : str or None
+        Final epoch, UTC, ISO 8601 (``'2026-01-05T12:00:00.000000'``); None before 1961 (no UTC).
+    epoch_tdb_mjd : float
+        Final epoch, TDB, GMAT's Modified Julian Date (JD - 2430000).
     epoch_tdb_s : float
-        Final epoch, TDB seconds past J2000.
+        Final epoch, TDB seconds past J2000 (key ``epoch_tdb_seconds_past_j2000``).
     state : ndarray, shape (6,)
-        Final EarthMJ2000Eq state, km and km/s.
+        Final state in ``frame``, km and km/s.
     total_mass_kg, dry_mass_kg : float
         Masses, kg.
     tanks_kg : mapping, optional
         Fuel mass per tank, kg.
+    frame : str
+        The state's coordinate system (the run writes EarthMJ2000Eq).
     """
     s = np.asarray(state, dtype=float).ravel()
     if s.shape != (6,):
         raise ValueError(f"state must have 6 elements, got {s.shape}")
-    return {"epoch_utc": epoch_utc, "epoch_tdb_s": float(epoch_tdb_s),
-            "state_EarthMJ2000Eq": s.tolist(),
-            "mass_kg": {"total": float(total_mass_kg), "dry": float(dry_mass_kg),
-                        "tanks": dict(tanks_kg or {})}}
+    return {"epoch_utc": epoch_utc, "epoch_tdb_mjd": float(epoch_tdb_mjd),
+            "epoch_tdb_seconds_past_j2000": float(epoch_tdb_s), "frame": frame, "state": s.tolist(),
+            "total_mass": float(total_mass_kg), "dry_mass": float(dry_mass_kg),
+            "tanks": {k: float(v) for k, v in (tanks_kg or {}).items()}}
 
 
 def _ordered(data: Mapping[str, Any]) -> dict[str, Any]:

@@ -21,9 +21,9 @@ def _record():
                       "A": np.array([[1.0, np.inf], [-np.inf, 4.0]]), "S": "text",
                       "flag": np.bool_(True)},
         "spacecraft": {"Sat": spacecraft_record(
-            epoch_utc="2026-01-05T12:00:00.000", epoch_tdb_s=821_016_069.184,
+            epoch_utc="2026-01-05T12:00:00.000", epoch_tdb_mjd=32877.5, epoch_tdb_s=821_016_069.184,
             state=np.array([7000.0, 0, 0, 0, 7.5, 0]), total_mass_kg=1000.0,
-            dry_mass_kg=850.0, tanks_kg={"Tank1": 150.0})},
+            dry_mass_kg=850.0, tanks_kg={"Tank1": np.float64(150.0)})},
         "extra": {"z": 1, "a": 2},
     }
 
@@ -41,8 +41,10 @@ def test_written_file_is_strict_json_in_schema_order(tmp_path):
     assert v["bad"] is None and v["A"] == [[1.0, None], [None, 4.0]]
     assert v["flag"] is True and v["S"] == "text"
     sc = data["spacecraft"]["Sat"]
-    assert sc["state_EarthMJ2000Eq"] == [7000.0, 0.0, 0.0, 0.0, 7.5, 0.0]
-    assert sc["mass_kg"] == {"total": 1000.0, "dry": 850.0, "tanks": {"Tank1": 150.0}}
+    assert sc == {"epoch_utc": "2026-01-05T12:00:00.000", "epoch_tdb_mjd": 32877.5,
+                  "epoch_tdb_seconds_past_j2000": 821_016_069.184, "frame": "EarthMJ2000Eq",
+                  "state": [7000.0, 0.0, 0.0, 0.0, 7.5, 0.0], "total_mass": 1000.0, "dry_mass": 850.0,
+                  "tanks": {"Tank1": 150.0}}
     assert data["solvers"] == [] and data["analyses"] == [] and data["outputs"] == []
     assert read_run_json(path) == data
     assert [p.name for p in tmp_path.iterdir()] == ["run.json"]     # no temporary left
@@ -76,7 +78,7 @@ def test_bad_records_are_refused(tmp_path):
     with pytest.raises(ValueError):
         write_run_json(tmp_path / "run.json", {"script": "s", "status": "ok"})
     with pytest.raises(ValueError):
-        spacecraft_record(epoch_utc="", epoch_tdb_s=0, state=np.zeros(3), total_mass_kg=1,
+        spacecraft_record(epoch_utc="", epoch_tdb_mjd=0, epoch_tdb_s=0, state=np.zeros(3), total_mass_kg=1,
                           dry_mass_kg=1)
     (tmp_path / "other.json").write_text("{}")
     with pytest.raises(ValueError):
