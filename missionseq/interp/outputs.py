@@ -94,6 +94,23 @@ class OutputManager:
             return
         self.writer(rf).report(names, values)
 
+    def wants_samples(self, world, sc_names) -> bool:
+        """Whether any subscriber that is on would receive the steps of a propagation of ``sc_names``
+        (if none, the propagator keeps no samples: memory stays flat however long the arc)."""
+        if self.ctx.silent:
+            return False
+        on = world.subscribers_on
+        if any(refs and on.get(rf, True) and self.res.get(rf, "WriteReport", True)
+               for rf, refs in self._add_refs.items()):
+            return True
+        if any(on.get(ef, True) and self.res.get(ef, "Spacecraft") in sc_names for ef in self.ephemeris_files):
+            return True
+        sp = self.res.checked.subscriber_params
+        if any(on.get(p, True) and sp.get((p, "XVariable")) for p in self.xy_plots):
+            return True
+        return any(on.get(ov, True) and set(sc_names) & {str(a) for a in (self.res.get(ov, "Add") or ())}
+                   for ov in self.orbit_views)
+
     def publish(self, world, sc_names, samples_t: np.ndarray, samples_rv: dict[str, np.ndarray],
                 samples_fuel: dict[str, list[dict[str, float]]] | None = None) -> None:
         """Data at propagation steps: ``samples_rv[sc]`` is (k,6) internal states at ``samples_t``;

@@ -116,6 +116,9 @@ class _NullOutputs:
     def publish(self, *args, **kwargs) -> None:
         return None
 
+    def wants_samples(self, *args, **kwargs) -> bool:
+        return False  # the propagator keeps no steps for a sample pass
+
     def close(self) -> None:
         return None
 

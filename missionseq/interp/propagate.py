@@ -185,7 +185,7 @@ class PropagationService:
             while True:
                 try:
                     out = run.advance(t_stop if t_stop is not None else bound, events, direction,
-                                      record=self._recording(), progress=bar.set_time if bar else None)
+                                      record=self._recording(names), progress=bar.set_time if bar else None)
                 except RunError as exc:
                     result = getattr(exc, "result", None)
                     if result is not None:
@@ -211,8 +211,9 @@ class PropagationService:
             if bar:
                 bar.close()
 
-    def _recording(self) -> bool:
-        return not self.ex.ctx.silent
+    def _recording(self, names=()) -> bool:
+        """Keep the steps only if an output that is on receives them (memory flat otherwise)."""
+        return not self.ex.ctx.silent and self.ex.outputs.wants_samples(self.ex.world, names)
 
     def _progress(self, t0: float, t1: float):
         ctx = self.ex.ctx
@@ -246,7 +247,7 @@ class PropagationService:
             sc.rv = self._from_central(out.states[i][None, :], np.array([t]), central)[0].copy()
             self._draw_fuel(sc, float(masses0[i] - out.masses[i]))
             masses0[i] = out.masses[i]
-        if self._recording() and len(out.samples_t):
+        if self._recording(names) and len(out.samples_t):
             st = np.asarray(out.samples_t)
             samples = {n: self._from_central(out.samples_states[:, i, :], st, central) for i, n in enumerate(names)}
             fuel = {n: self._fuel_rows(sc, *start[i], out.samples_masses[:, i]) for i, (n, sc) in enumerate(zip(names, sats))}

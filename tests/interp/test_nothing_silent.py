@@ -226,3 +226,27 @@ def test_space_weather_fields_and_power_systems_warn_that_they_are_not_modelled(
             "BeginMissionSequence\n")
     codes = [d.code for d in check(parse_text(text, "w.mission")).warnings]
     assert codes.count("W207") == 2 and codes.count("W209") == 1
+
+
+# ---------------------------------------------------------------- item 11: memory of long propagations
+def test_a_long_propagation_without_outputs_keeps_no_steps(tmp_path):
+    # main: every step of every Propagate was kept (a 10-year arc that never met its stop: 0.8-1 GB)
+    import tracemalloc
+
+    text = LEO + "Propagate P(Sat) {Sat.ElapsedDays = 365}\n"
+    _run(LEO + "Propagate P(Sat) {Sat.ElapsedSecs = 60}\n", tmp_path / "warm")  # compile outside the count
+    tracemalloc.start()
+    try:
+        _run(text, tmp_path / "a")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 20e6, f"{peak / 1e6:.1f} MB traced for a one-year arc with no outputs"
+    # an output that asks for the steps still gets every one of them
+    from missionseq.io.oem import read_oem
+
+    eph = "Create EphemerisFile E\nE.Spacecraft = Sat\nE.Filename = 'e.oem'\n"
+    day = LEO + "Propagate P(Sat) {Sat.ElapsedDays = 1}\n"
+    _run(day.replace("BeginMissionSequence", eph + "BeginMissionSequence"), tmp_path / "b")
+    (seg,) = read_oem(tmp_path / "b" / "e.oem")
+    assert len(seg.states) > 86400 / 2700  # at least one row per MaxStep
