@@ -44,7 +44,7 @@ from typing import Iterable
 
 from missionseq.lang import ast as A
 from missionseq.lang import estimation_check
-from missionseq.lang.diagnostics import DiagnosticBag, did_you_mean
+from missionseq.lang.diagnostics import DiagnosticBag, did_you_mean, no_cyclic_gc
 from missionseq.lang.epochs import epoch_problem
 from missionseq.lang.span import Span
 from missionseq.model import schema as S
@@ -979,4 +979,5 @@ _COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "
 
 def check(script: A.Script) -> CheckedScript:
     """Check a parsed script; raise :class:`ScriptError` listing every problem found."""
-    return _Checker(script).run()
+    with no_cyclic_gc():
+        return _Checker(script).run()

@@ -8,6 +8,8 @@ only exceptions the CLI expects; anything else reaching it is a bug.
 from __future__ import annotations
 
 import difflib
+import gc
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -145,6 +147,20 @@ class DiagnosticBag:
         if self.errors:
             key = lambda d: (d.span.file, d.span.line, d.span.col)  # noqa: E731
             raise ScriptError(sorted(self.errors, key=key), sorted(self.warnings, key=key))
+
+
+@contextmanager
+def no_cyclic_gc():
+    """Suspend Python's cyclic garbage collector (parsing and checking build millions of acyclic
+    objects; each full collection would walk all of them again: a 5 MB script went superlinear).
+    Reference counting still frees everything; the collector is restored on exit."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:

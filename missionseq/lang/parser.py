@@ -50,7 +50,7 @@ from lark import Token, Tree
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from missionseq.lang import ast
-from missionseq.lang.diagnostics import Diagnostic, DiagnosticBag, ScriptError, did_you_mean
+from missionseq.lang.diagnostics import Diagnostic, DiagnosticBag, ScriptError, did_you_mean, no_cyclic_gc
 from missionseq.lang.grammar import START_FILE, START_LINE, basic_lexer, lark_parser
 from missionseq.lang.span import Span
 
@@ -179,6 +179,55 @@ def _make_token(type_: str, value: str, at: Token, *, zero_width_at_end: bool = 
     if zero_width_at_start:
         return Token(type_, value, at.start_pos, at.line, at.column, at.line, at.column, at.start_pos)
     return Token(type_, value, at.start_pos, at.line, at.column, at.end_line, at.end_column, at.end_pos)
+
+
+class _LexFailure(Exception):
+    """A character the terminals do not match: the careful lexer reports it."""
+
+
+def _fast_lines(text: str):
+    """The token lists of the logical lines of ``text`` (what :func:`_lex` gives for a text without
+    bad characters), one line at a time; :class:`_LexFailure` at the first bad character.
+
+    The same terminals, ignore set and keyword callbacks as lark's basic lexer, in one loop
+    without its per-token bookkeeping (a 5 MB script lexes several times faster).
+    """
+    lx = basic_lexer()
+    mres = lx.scanner._mres
+    ignore, newline_types, callback = lx.ignore_types, lx.newline_types, lx.callback
+    cur: list[Token] = []
+    pos, line, line_start, end = 0, 1, 0, len(text)
+    while pos < end:
+        for mre in mres:
+            m = mre.match(text, pos)
+            if m:
+                break
+        else:
+            raise _LexFailure(pos)
+        value, type_ = m.group(0), m.lastgroup
+        ignored = type_ in ignore
+        tok = Token(type_, value, pos, line, pos - line_start + 1) if not ignored or type_ in callback else None
+        if type_ in newline_types:
+            k = value.count("\n")
+            if k:
+                line += k
+                line_start = pos + value.rindex("\n") + 1
+        pos += len(value)
+        if tok is None:
+            continue
+        tok.end_line, tok.end_column, tok.end_pos = line, pos - line_start + 1, pos
+        if type_ in callback:
+            tok = callback[type_](tok)
+        if ignored:
+            continue
+        if tok.type == _NL:
+            if cur:
+                yield cur
+                cur = []
+        else:
+            cur.append(tok)
+    if cur:
+        yield cur
 
 
 def _lex(text: str, file: str, bag: DiagnosticBag) -> list[_Line]:
@@ -841,6 +890,43 @@ def _feed(tokens: Iterable[Token], start: str) -> Tree:
     return ip.feed_eof(last)
 
 
+_PARSE_CACHE: dict[tuple[str, ...], tuple[Tree, dict[int, int], list[Token]]] = {}
+_PARSE_CACHE_MAX = 4096
+_PARSE_CACHE_TOKENS = 64
+
+
+def _parse_cached(tokens: list[Token]) -> Tree:
+    """``_feed(tokens, START_FILE)``, reusing the tree of an earlier piece with the same terminal
+    types (its tokens replaced by these, position by position)."""
+    key = tuple(t.type for t in tokens)
+    hit = _PARSE_CACHE.get(key)
+    if hit is not None:
+        template, index, _keep = hit
+        return _instantiate(template, index, tokens)
+    tree = _feed(tokens, START_FILE)
+    if len(tokens) <= _PARSE_CACHE_TOKENS and len(_PARSE_CACHE) < _PARSE_CACHE_MAX:
+        index = {id(t): i for i, t in enumerate(tokens)}
+        if _only_input_tokens(tree, index):
+            _PARSE_CACHE[key] = (tree, index, list(tokens))  # the tokens kept alive: their ids stay valid
+            return _instantiate(tree, index, tokens)  # the caller may not keep the template's own nodes
+    return tree
+
+
+def _only_input_tokens(tree: Tree, index: dict[int, int]) -> bool:
+    for c in tree.children:
+        if isinstance(c, Tree):
+            if not _only_input_tokens(c, index):
+                return False
+        elif not isinstance(c, Token) or id(c) not in index:
+            return False
+    return True
+
+
+def _instantiate(tree: Tree, index: dict[int, int], tokens: list[Token]) -> Tree:
+    return Tree(tree.data, [_instantiate(c, index, tokens) if isinstance(c, Tree) else tokens[index[id(c)]]
+                            for c in tree.children])
+
+
 def _syntax_diagnostic(e: UnexpectedInput, file: str) -> Diagnostic:
     if isinstance(e, UnexpectedToken):
         tok = e.token
@@ -878,6 +964,17 @@ class _Session:
             self.files.append(file)
         text = text.replace("\r\n", "\n").replace("\r", "\n")
         n_errors = len(self.bag.errors)
+        # fast path: lex, prepare and parse statement by statement, holding one statement's tokens
+        # at a time; any problem (a bad character, a line that does not parse) undoes it and the
+        # careful path below finds and reports every problem
+        snap = (n_errors, len(self.bag.warnings), len(self.files))
+        try:
+            items = self._by_statement((_prepare_line(t) for t in _fast_lines(text)), _Builder(file, self, base_dir))
+        except _LexFailure:
+            items = None
+        if items is not None:
+            return items
+        del self.bag.errors[snap[0]:], self.bag.warnings[snap[1]:], self.files[snap[2]:]
         lines = _lex(text, file, self.bag)
         prepared = [_prepare_line(ln.tokens) for ln in lines]
         builder = _Builder(file, self, base_dir)
@@ -889,6 +986,37 @@ class _Session:
             if tree is not None:
                 return builder.r_start(tree)
         return self._line_by_line(lines, prepared, builder)
+
+    def _by_statement(self, prepared: Iterable[list[Token]], builder: "_Builder") -> list | None:
+        """The file's items, parsed one top-level statement (a line, or a whole block) at a time.
+
+        The grammar's ``start`` is a sequence of items, so this gives the tree of the whole file,
+        piece by piece: each piece's parse tree is freed once it is built into the AST (memory
+        stays proportional to the AST), and a piece whose terminal sequence was seen before reuses
+        that parse, the new tokens put in place (LALR parses depend on terminal types only), so a
+        long script costs little more than its lexing. None if the blocks do not balance or a
+        piece does not parse: the caller then parses the whole file and reports its errors.
+        """
+        items: list = []
+        chunk: list[Token] = []
+        depth = 0
+        for toks in prepared:
+            ty = toks[0].type
+            if ty in _OPENERS:
+                depth += 1
+            elif ty in _CLOSERS:
+                depth -= 1
+                if depth < 0:
+                    return None
+            chunk.extend(toks)
+            if depth == 0:
+                try:
+                    tree = _parse_cached(chunk)
+                except (LarkError, RecursionError):
+                    return None
+                items.extend(builder.r_start(tree))
+                chunk = []
+        return None if chunk else items
 
     def _line_by_line(self, lines: list[_Line], prepared: list[list[Token]], builder: _Builder) -> list:
         file = builder.file
@@ -1132,6 +1260,11 @@ def parse_text(text: str, file: str = "<string>", *, include_root: Path | None =
     ScriptError
         With every syntax/structure problem found (codes in the module docstring).
     """
+    with no_cyclic_gc():
+        return _parse_text(text, file, include_root, include_path)
+
+
+def _parse_text(text: str, file: str, include_root, include_path) -> ast.Script:
     session = _Session()
     try:
         base = Path(include_root) if include_root is not None else Path(file).parent
