@@ -64,6 +64,20 @@ def test_oem_holds_the_trajectory_and_ends_at_the_final_state(run):
     assert np.allclose(seg.states[-1], final, rtol=0, atol=1e-9)
     r = np.linalg.norm(seg.states[:, :3], axis=1)
     assert r.min() > 8000 * 0.95 - 1 and r.max() < 8000 * 1.05 + 1
+    # every row, not only the ends: the two-body solution (Kepler's equation, solved independently
+    # in tests/propagation/kepler.py) from the first row to each row's epoch. 1e-4 km covers the
+    # microsecond rounding of the OEM epochs (7.5 km/s x 0.5 us) and UTC vs TDB seconds (< 3 us here)
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "propagation"))
+    from kepler import kepler_propagate
+
+    t = np.array([(np.datetime64(e) - np.datetime64(seg.epochs[0])) / np.timedelta64(1, "ns") for e in seg.epochs]) * 1e-9
+    assert len(t) > 20 and t[-1] == pytest.approx(7200.0, abs=1e-3)
+    want = np.array([np.concatenate(kepler_propagate(seg.states[0, :3], seg.states[0, 3:], 398600.4415, dt))
+                     for dt in t])
+    assert np.abs(seg.states[:, :3] - want[:, :3]).max() < 1e-4
+    assert np.abs(seg.states[:, 3:] - want[:, 3:]).max() < 1e-7
     assert str(out / "sat.oem") in " ".join(results["outputs"]) or any(o.endswith("sat.oem") for o in results["outputs"])
 
 

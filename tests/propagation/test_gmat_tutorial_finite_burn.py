@@ -56,6 +56,12 @@ def test_mean_anomaly_at_end_of_burn(tutorial):
 
 
 def test_apoapsis_radius(tutorial):
+    """GMAT's 11999.999998192 km is matched to 2.1e-5 km (we get 11999.999977667 km), so the
+    tolerance is 5e-5 km, not the 0.1 km the Target aimed for. What the 2 cm are *not*: the burn
+    length (a burn 3.0e-6 s shorter, which matches GMAT's fuel mass exactly, lowers the apoapsis
+    by another 1.8e-5 km), nor UT1-UTC (+0.3555 s on 2000-01-01, ignored here: it lowers it by
+    1.1e-5 km). Left: GMAT's Earth orientation (FK5 with EOP; here IAU 2006/2000A) in the 4x4
+    field, and GMAT's own step sequence -- effects of that order over a 1.1-hour arc."""
     _, _, apo = tutorial
     assert apo.fired == 0
-    assert np.linalg.norm(apo.states[0, :3]) == pytest.approx(11999.999998192, abs=0.1)
+    assert np.linalg.norm(apo.states[0, :3]) == pytest.approx(11999.999998192, abs=5e-5)
