@@ -115,7 +115,9 @@ def test_resume_after_sigkill_is_bitwise_identical(tmp_path, executor, workers):
     n = 500
     proc = subprocess.Popen(
         [sys.executable, str(HERE / "_resume_child.py"), str(path), str(n), executor, str(workers)],
-        start_new_session=True,
+        start_new_session=True,  # the package is imported from the checkout, also by the child:
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(HERE.parents[1]),
+                                                                       os.environ.get("PYTHONPATH")]))},
     )
     try:
         deadline = time.time() + 60

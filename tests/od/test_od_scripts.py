@@ -184,16 +184,22 @@ def test_undetermined_state_is_a_positioned_run_time_error(tmp_path):
     assert "does not determine the orbit" in ei.value.message
 
 
-def test_bad_epoch_and_reversed_span_are_run_time_errors(tmp_path):
+def test_bad_epoch_is_a_check_error_and_a_reversed_span_a_run_time_error(tmp_path):
     text = _variant({"BLS.FinalEpoch": "BLS.FinalEpoch = '31 Dec 2024 00:00:00.000'"})
     with pytest.raises(RunError) as ei:
         run_checked(check(parse_text(text, "od.mission")), tmp_path / "a", quiet=True)
     assert ei.value.code == "R701" and "before its InitialEpoch" in ei.value.message
     assert ei.value.span.line == _line(text, "BLS.FinalEpoch")
+    # an impossible date is found by the checker now (issue 12, item 9), at the literal
+    from missionseq.lang.diagnostics import ScriptError
+
     text = _variant({"BLS.InitialEpoch": "BLS.InitialEpoch = '32 Jan 2025 00:00:00.000'"})
-    with pytest.raises(RunError) as ei:
-        run_checked(check(parse_text(text, "od.mission")), tmp_path / "b", quiet=True)
-    assert ei.value.code == "R701" and ei.value.span.line == _line(text, "BLS.InitialEpoch")
+    with pytest.raises(ScriptError) as se:
+        check(parse_text(text, "od.mission"))
+    (d,) = se.value.diagnostics
+    line = _line(text, "BLS.InitialEpoch")
+    assert (d.code, d.span.line, d.span.col) == ("E105", line, text.splitlines()[line - 1].index("'32") + 1)
+    assert "no such calendar date" in d.message
 
 
 def test_angles_and_a_cartesian_station(tmp_path):
