@@ -181,6 +181,9 @@ def _make_token(type_: str, value: str, at: Token, *, zero_width_at_end: bool = 
     return Token(type_, value, at.start_pos, at.line, at.column, at.end_line, at.end_column, at.end_pos)
 
 
+_str_new = str.__new__
+
+
 class _LexFailure(Exception):
     """A character the terminals do not match: the careful lexer reports it."""
 
@@ -206,7 +209,11 @@ def _fast_lines(text: str):
             raise _LexFailure(pos)
         value, type_ = m.group(0), m.lastgroup
         ignored = type_ in ignore
-        tok = Token(type_, value, pos, line, pos - line_start + 1) if not ignored or type_ in callback else None
+        if ignored and type_ not in callback:
+            tok = None
+        else:  # Token(type_, value, pos, line, column) without lark's argument handling
+            tok = _str_new(Token, value)
+            tok.type, tok.value, tok.start_pos, tok.line, tok.column = type_, value, pos, line, pos - line_start + 1
         if type_ in newline_types:
             k = value.count("\n")
             if k:
