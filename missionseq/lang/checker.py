@@ -35,6 +35,7 @@ W206    covariance repaired (opt-in ``CovarianceRepair``)
 W207    a real GMAT field missionseq does not model (attitude, estimation, mass properties): ignored
 W208    the script has no mission sequence: a run executes nothing
 W209    a power system: only InitialMaxPower is modelled
+W210    a thruster with several tanks: fuel drawn in list order, not by MixRatio
 ======  =====================================================================
 """
 from __future__ import annotations
@@ -150,6 +151,7 @@ class _Checker:
                 self._field_assign(stmt)
         self._collect_hardware()
         self._check_epochs()
+        self._check_tank_lists()
         sub_params = self._subscriber_params()
         self._block(self.script.mission, stack=())
         if not self.script.mission:
@@ -186,6 +188,18 @@ class _Checker:
                 problem = epoch_problem(literal, fmt)
                 if problem is not None:
                     self.bag.error("E105", f"{name}.{f} ({fmt}): {problem}", value.span)
+
+    def _check_tank_lists(self) -> None:
+        """A thruster drawing on several tanks: the fuel accounting is not GMAT's (W210)."""
+        for name, assigns in self.assignments.items():
+            if self.objects[name].type_name not in ("ChemicalThruster", "ElectricThruster"):
+                continue
+            tanks = [v for path, v, _sp in assigns if path == ("Tank",)]
+            if tanks and isinstance(tanks[-1], A.ListLit) and len(tanks[-1].items) > 1:
+                self.bag.warn("W210", f"{name} draws on {len(tanks[-1].items)} tanks: missionseq takes the fuel "
+                                      "from them in the order listed (each until empty), not split by MixRatio as "
+                                      "GMAT does; the total mass and the trajectory are the same, the tanks' "
+                                      "FuelMass differ", tanks[-1].span)
 
     def _epoch_literal(self, ref: ParamRef | None, value: A.Expr | None) -> None:
         """A literal given to an epoch parameter in the mission (``Sat.UTCGregorian = '...'``, a stop)."""

@@ -250,3 +250,10 @@ def test_a_long_propagation_without_outputs_keeps_no_steps(tmp_path):
     _run(day.replace("BeginMissionSequence", eph + "BeginMissionSequence"), tmp_path / "b")
     (seg,) = read_oem(tmp_path / "b" / "e.oem")
     assert len(seg.states) > 86400 / 2700  # at least one row per MaxStep
+
+
+def test_a_thruster_on_several_tanks_warns_about_the_fuel_split():
+    text = ("Create ChemicalTank T1 T2\nCreate ChemicalThruster E\nE.Tank = {T1, T2}\nE.MixRatio = [1 1]\n"
+            "BeginMissionSequence\n")
+    (w,) = [d for d in check(parse_text(text, "t.mission")).warnings if d.code == "W210"]
+    assert (w.span.line, w.span.col) == (3, 10) and "MixRatio" in w.message
