@@ -1,7 +1,9 @@
 """``missionseq check | run``: the command line.
 
 Exit codes: 0 success, 1 script error (nothing ran), 2 run-time failure (outputs so far kept),
-3 internal error (a bug: please report it with the script).
+3 internal error (a bug: please report it with the script), 4 a solver (Target,
+Optimize) ended without converging, 5 output folder in use by another run,
+6 output folder holds stored Analyze samples (give --resume or --overwrite), 130 interrupted.
 
 ``check`` imports no numerics, so it answers quickly.
 """
@@ -21,10 +23,15 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("check", help="parse and check scripts without running them")
     c.add_argument("files", nargs="+", type=Path)
     c.add_argument("-q", "--quiet", action="store_true", help="print errors only, no warnings")
+    c.add_argument("--include-path", action="append", type=Path, default=[], metavar="DIR",
+                   help="a folder #Include may read besides the script's own folder tree (repeatable)")
     r = sub.add_parser("run", help="run a script")
     r.add_argument("file", type=Path)
     r.add_argument("--out", type=Path, default=None, help="output folder (default output/<script stem>/)")
-    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
+    r.add_argument("--include-path", action="append", type=Path, default=[], metavar="DIR",
+                   help="a folder #Include may read besides the script's own folder tree (repeatable)")
+    r.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar, no summary (warnings and errors are still printed)")
     r.add_argument("--workers", type=int, default=None,
                    help="worker processes for Analyze samples (a local pool; with --dask local, the cluster size). "
                         "Small analyses still run in this process, where a pool's start-up would cost more than "
@@ -35,11 +42,15 @@ def _parser() -> argparse.ArgumentParser:
                         "each method used)")
     r.add_argument("--dask", default=None, metavar="ADDRESS",
                    help="run covariance samples on a Dask scheduler at ADDRESS ('local' starts a LocalCluster)")
-    r.add_argument("--resume", action="store_true", help="continue an interrupted analysis from its results store")
+    r.add_argument("--resume", action="store_true",
+                   help="continue an interrupted analysis from the output folder's results store")
+    r.add_argument("--overwrite", action="store_true",
+                   help="discard the Analyze samples stored in the output folder (without this or --resume "
+                        "a run on such a folder is refused, exit code 6)")
     return p
 
 
-def _check(files: list[Path], quiet: bool) -> int:
+def _check(files: list[Path], quiet: bool, include_path: list[Path] = ()) -> int:
     from missionseq.lang.checker import check
     from missionseq.lang.diagnostics import ScriptError, SourceCache
     from missionseq.lang.parser import parse_file
@@ -48,7 +59,7 @@ def _check(files: list[Path], quiet: bool) -> int:
     cache = SourceCache()
     for f in files:
         try:
-            checked = check(parse_file(f))
+            checked = check(parse_file(f, include_path))
         except ScriptError as exc:
             print(exc.render(cache), file=sys.stderr)
             status = 1
@@ -66,13 +77,13 @@ def _run(args) -> int:
 
     cache = SourceCache()
     try:
-        mission = load(args.file)
+        mission = load(args.file, include_path=args.include_path)
     except ScriptError as exc:
         print(exc.render(cache), file=sys.stderr)
         return 1
-    if not args.quiet:
-        for w in mission.warnings:
-            print(w.render(cache), file=sys.stderr)
+    for w in mission.warnings:  # warnings are never hidden: -q hides the progress bar and the summary
+        print(w.render(cache), file=sys.stderr)
+    n_check = len(mission.warnings)
     out = args.out if args.out is not None else Path("output") / args.file.stem
     analysis = _analysis_options(args)
     if analysis is None:
@@ -86,12 +97,28 @@ def _run(args) -> int:
         print(exc.render(cache), file=sys.stderr)
         return 1
     except RunError as exc:
+        _run_warnings(getattr(exc, "results", None), n_check)
         print(exc.render(cache), file=sys.stderr)
         print(f"outputs so far are in {out}/", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"interrupted; outputs so far are in {out}/", file=sys.stderr)
+        return 130
+    _run_warnings(results, n_check)
     if not args.quiet:
         _summary(results, out)
+    if results.get("unconverged"):
+        went = "the mission stopped there" if results["status"] == "stopped" else \
+            "the mission went on from its last iterate"
+        print(f"error: {', '.join(results['unconverged'])} did not converge; {went} (exit code 4)", file=sys.stderr)
+        return 4
     return 0
+
+
+def _run_warnings(results: dict | None, n_check: int) -> None:
+    """Print the warnings the run added (the check warnings were printed before it started)."""
+    for w in (results or {}).get("warnings", [])[n_check:]:
+        print(w, file=sys.stderr)
 
 
 def _analysis_options(args):
@@ -100,16 +127,19 @@ def _analysis_options(args):
 
     from missionseq.interp.analysis_glue import AnalysisOptions
 
+    if args.resume and args.overwrite:
+        print("error: --resume and --overwrite contradict each other: give one", file=sys.stderr)
+        return None
     if args.workers is not None and args.workers < 1:
         print("error: --workers must be at least 1", file=sys.stderr)
         return None
     small = args.parallel_small
     if args.dask is not None:
         workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 4))
-        return AnalysisOptions("dask", workers, args.dask, args.resume, parallel_small=small)
+        return AnalysisOptions("dask", workers, args.dask, args.resume, parallel_small=small, overwrite=args.overwrite)
     if args.workers is not None and args.workers > 1:
-        return AnalysisOptions("process", args.workers, None, args.resume, parallel_small=small)
-    return AnalysisOptions("serial", 1, None, args.resume, parallel_small=small)
+        return AnalysisOptions("process", args.workers, None, args.resume, parallel_small=small, overwrite=args.overwrite)
+    return AnalysisOptions("serial", 1, None, args.resume, parallel_small=small, overwrite=args.overwrite)
 
 
 def _summary(results: dict, out: Path) -> None:
@@ -137,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         if args.command == "check":
-            return _check(args.files, args.quiet)
+            return _check(args.files, args.quiet, args.include_path)
         return _run(args)
     except MissionseqError as exc:  # an error without a better place to be reported
         print(f"error: {exc}", file=sys.stderr)

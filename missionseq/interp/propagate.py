@@ -190,7 +190,7 @@ class PropagationService:
             while True:
                 try:
                     out = run.advance(t_stop if t_stop is not None else bound, events, direction,
-                                      record=self._recording(), progress=bar.set_time if bar else None)
+                                      record=self._recording(names), progress=bar.set_time if bar else None)
                 except RunError as exc:
                     result = getattr(exc, "result", None)
                     if result is not None:
@@ -216,13 +216,14 @@ class PropagationService:
             if bar:
                 bar.close()
 
-    def _recording(self) -> bool:
-        return not self.ex.ctx.silent
+    def _recording(self, names=()) -> bool:
+        """Keep the steps only if an output that is on receives them (memory flat otherwise)."""
+        return not self.ex.ctx.silent and self.ex.outputs.wants_samples(self.ex.world, names)
 
     def _progress(self, t0: float, t1: float):
         ctx = self.ex.ctx
-        if ctx.quiet or not ctx.progress or ctx.silent or getattr(self.ex, "_loop_bar_open", False):
-            return None
+        if ctx.quiet or not ctx.progress or ctx.silent or getattr(self.ex, "_loop_bar_open", False) or t1 == t0:
+            return None  # (a zero-length Propagate has nothing to show)
         from missionseq.io.progress import ProgressBar
 
         # shown only for propagations that take more than a second of wall time
@@ -247,16 +248,36 @@ class PropagationService:
     def _finish(self, names, sats, out, central: str, masses0: np.ndarray) -> None:
         ex = self.ex
         t = float(out.t)
+        start = [({k: tk.fuel_mass for k, tk in sc.tanks.items()}, float(masses0[i])) for i, sc in enumerate(sats)]
         for i, (n, sc) in enumerate(zip(names, sats)):
             sc.epoch = t
             sc.rv = (out.states[i].copy() if central == "Earth" else
                      self._from_central(out.states[i][None, :], np.array([t]), central)[0].copy())
             self._draw_fuel(sc, float(masses0[i] - out.masses[i]))
             masses0[i] = out.masses[i]
-        if self._recording() and len(out.samples_t):
+        if self._recording(names) and len(out.samples_t):
             st = np.asarray(out.samples_t)
             samples = {n: self._from_central(out.samples_states[:, i, :], st, central) for i, n in enumerate(names)}
-            ex.outputs.publish(ex.world, names, st, samples)
+            fuel = {n: self._fuel_rows(sc, *start[i], out.samples_masses[:, i]) for i, (n, sc) in enumerate(zip(names, sats))}
+            ex.outputs.publish(ex.world, names, st, samples, {n: f for n, f in fuel.items() if f is not None})
+
+    def _fuel_rows(self, sc, fuel0: dict, m0: float, masses: np.ndarray):
+        """Each tank's fuel at every sample (the fuel burnt by then drawn as :meth:`_draw_fuel` draws
+        it), or None if the mass did not change."""
+        if not sc.tanks or np.all(masses == m0):
+            return None
+        end = {k: tk.fuel_mass for k, tk in sc.tanks.items()}
+        rows = []
+        try:
+            for m in masses:
+                for k, v in fuel0.items():
+                    sc.tanks[k].fuel_mass = v
+                self._draw_fuel(sc, float(m0 - m))
+                rows.append({k: tk.fuel_mass for k, tk in sc.tanks.items()})
+        finally:
+            for k, v in end.items():
+                sc.tanks[k].fuel_mass = v
+        return rows
 
     def _draw_fuel(self, sc, used: float) -> None:
         if used == 0.0:

@@ -44,12 +44,28 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     blocks run their samples (serial, process pool, Dask; resume); default serial, fresh store.
 
     A run-time failure still writes what was produced and ``run.json`` (status ``"failed"``), then
-    re-raises the :class:`RunError` with the results attached as ``exc.results``.
+    re-raises the :class:`RunError` with the results attached as ``exc.results``; an interrupt
+    (Ctrl-C) writes ``run.json`` with status ``"interrupted"`` and re-raises.
+
+    The output folder is locked for the run (:func:`missionseq.io.folder.claim_output_folder`): a
+    second run on it raises :class:`~missionseq.io.folder.FolderInUse`; a folder holding stored
+    ``Analyze`` samples needs ``analysis.resume`` or ``analysis.overwrite``
+    (:class:`~missionseq.io.folder.StoredSamples` otherwise).
     """
-    from missionseq.io.runjson import write_run_json
+    from missionseq.io.folder import claim_output_folder
 
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    claim = claim_output_folder(out_dir, resume=bool(analysis and analysis.resume),
+                                overwrite=bool(analysis and analysis.overwrite))
+    try:
+        return _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_warnings, analysis)
+    finally:
+        claim.release()
+
+
+def _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_warnings, analysis) -> dict:
+    from missionseq.io.runjson import write_run_json
+
     ctx = RunContext(out_dir=out_dir, quiet=quiet, progress=progress)
     ctx.warnings.extend(extra_warnings or [])
     ctx.analysis = analysis
@@ -58,7 +74,7 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     world = initial_world(res, frames)
     outputs = OutputManager(res, out_dir, ctx, frames)
     ex = Executor(res, world, frames, ctx, outputs)
-    status, error = "completed", None
+    status, error, interrupted = "completed", None, False
     t0 = time.perf_counter()
     try:
         with _single_threaded_blas():
@@ -67,6 +83,8 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
         status = "stopped"
     except RunError as exc:
         status, error = "failed", exc
+    except KeyboardInterrupt:
+        status, interrupted = "interrupted", True
     finally:
         from missionseq.interp.analysis_glue import close_analysis
 
@@ -80,6 +98,8 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
     path = out_dir / "run.json"
     results["outputs"].append(path.as_posix())
     write_run_json(path, results)
+    if interrupted:
+        raise KeyboardInterrupt
     if error is not None:
         error.results = results
         raise error
@@ -87,6 +107,7 @@ def run_checked(checked: CheckedScript, out_dir: Path, *, quiet: bool = False, p
 
 
 def _results(checked, ex, ctx, status, error, wall) -> dict:
+    from missionseq.io.runjson import spacecraft_record
     from missionseq.time import from_tdb
 
     world = ex.world
@@ -96,16 +117,16 @@ def _results(checked, ex, ctx, status, error, wall) -> dict:
     spacecraft = {}
     for name, sc in world.spacecraft.items():
         rv = ex.frames.from_internal(sc.rv, sc.epoch, EARTH_FRAME)
-        spacecraft[name] = {
-            "epoch_utc": _utc_or_none(sc.epoch), "epoch_tdb_mjd": from_tdb(sc.epoch, "TDBModJulian"),
-            "epoch_tdb_seconds_past_j2000": sc.epoch, "frame": EARTH_FRAME,
-            "state": [float(x) for x in rv], "total_mass": sc.total_mass, "dry_mass": sc.dry_mass,
-            "tanks": {k: t.fuel_mass for k, t in sc.tanks.items()},
-        }
+        spacecraft[name] = spacecraft_record(
+            epoch_utc=_utc_or_none(sc.epoch), epoch_tdb_mjd=from_tdb(sc.epoch, "TDBModJulian"), epoch_tdb_s=sc.epoch,
+            frame=EARTH_FRAME, state=rv, total_mass_kg=sc.total_mass, dry_mass_kg=sc.dry_mass,
+            tanks_kg={k: t.fuel_mass for k, t in sc.tanks.items()})
     out = {
         "script": checked.script.path, "status": status, "variables": variables, "spacecraft": spacecraft,
         "solvers": ctx.solver_results, "analyses": ctx.analysis_results, "outputs": list(ctx.outputs),
         "warnings": list(ctx.warnings), "wall_s": wall, "estimation": ctx.estimation_results,
+        # solver executions that ended without converging (the CLI exits with code 4 if any)
+        "unconverged": [f"{e['kind']} {e['label']}" for e in ctx.solver_results if e.get("converged") is False],
     }
     if error is not None:
         out["error"] = {"code": error.code, "message": error.message,

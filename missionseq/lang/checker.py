@@ -25,6 +25,7 @@ E114    command the engine cannot execute
 E115    stopping condition problem (no value; spacecraft not propagated)
 E116    bad ``Create Array`` dimensions / index
 E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis`` (no measurements, propagator, span, error model or noise)
+E118    a value that needs physics missionseq does not model (drag, tides, relativity, user forces, blow-down)
 W201    unknown resource type (accepted, ignored)
 W202    GUI-only field (ignored)
 W203    plot-only command (ignored)
@@ -32,6 +33,9 @@ W204    GMAT optimizer runs on IPOPT
 W205    output path escapes the output folder (written there by base name)
 W206    covariance repaired (opt-in ``CovarianceRepair``)
 W207    a real GMAT field missionseq does not model (attitude, estimation, mass properties): ignored
+W208    the script has no mission sequence: a run executes nothing
+W209    a power system: only InitialMaxPower is modelled
+W210    a thruster with several tanks: fuel drawn in list order, not by MixRatio
 ======  =====================================================================
 """
 from __future__ import annotations
@@ -41,13 +45,15 @@ from typing import Iterable
 
 from missionseq.lang import ast as A
 from missionseq.lang import estimation_check
-from missionseq.lang.diagnostics import DiagnosticBag, did_you_mean
+from missionseq.lang.diagnostics import DiagnosticBag, did_you_mean, no_cyclic_gc
+from missionseq.lang.epochs import epoch_problem
 from missionseq.lang.span import Span
 from missionseq.model import schema as S
 from missionseq.model.matrix_checks import psd_problem
 from missionseq.model.parameters import (
     APSIS_PARAMETERS, BODY_OR_FRAME, BURN_PARAMETERS, SPACECRAFT_PARAMETERS, TANK_PARAMETERS, ParamRef,
 )
+from missionseq.model.schema import EPOCH_FORMATS
 
 #: Scalar functions: name -> number of arguments.
 SCALAR_FUNCTIONS = {
@@ -144,11 +150,67 @@ class _Checker:
             if isinstance(stmt, A.FieldAssign):
                 self._field_assign(stmt)
         self._collect_hardware()
+        self._check_epochs()
+        self._check_tank_lists()
         sub_params = self._subscriber_params()
         self._block(self.script.mission, stack=())
+        if not self.script.mission:
+            what = ("its mission sequence is empty" if self.script.has_mission_sequence
+                    else "it has no BeginMissionSequence and no commands")
+            self.bag.warn("W208", f"the script has no mission sequence ({what}): a run executes nothing",
+                          self.script.span, "add commands after BeginMissionSequence, such as "
+                                            "Propagate Prop(Sat) {Sat.ElapsedDays = 1}")
         self.bag.raise_if_errors()
         return CheckedScript(self.script, self.objects, self.assignments, self.refs, self.calls,
                              list(self.bag.warnings), self.hardware_owner, sub_params)
+
+    def _check_epochs(self) -> None:
+        """Every epoch field (``Sat.Epoch``, an estimator's ``InitialEpoch``) against its object's final
+        ``DateFormat``/``EpochFormat``, as the run reads them (pure-Python calendar rules)."""
+        for name, assigns in self.assignments.items():
+            spec = S.TYPES.get(self.objects[name].type_name)
+            if spec is None:
+                continue
+            epoch_fields = [f for f, fs in spec.fields.items() if fs.kind == "epoch"]
+            if not epoch_fields:
+                continue
+            fmt_field = "DateFormat" if "DateFormat" in spec.fields else "EpochFormat"
+            last = {path[0]: (value, sp) for path, value, sp in assigns if len(path) == 1}
+            fmt = (self._bare_name(last[fmt_field][0]) if fmt_field in last
+                   else spec.fields[fmt_field].default if fmt_field in spec.fields else None)
+            for f in epoch_fields:
+                if f not in last:  # a default epoch is GMAT's 21545 TAIModJulian in any DateFormat
+                    continue
+                value = last[f][0]
+                literal = value.value if isinstance(value, A.String) else self._literal_number(value)
+                if literal is None or not isinstance(fmt, str):
+                    continue
+                problem = epoch_problem(literal, fmt)
+                if problem is not None:
+                    self.bag.error("E105", f"{name}.{f} ({fmt}): {problem}", value.span)
+
+    def _check_tank_lists(self) -> None:
+        """A thruster drawing on several tanks: the fuel accounting is not GMAT's (W210)."""
+        for name, assigns in self.assignments.items():
+            if self.objects[name].type_name not in ("ChemicalThruster", "ElectricThruster"):
+                continue
+            tanks = [v for path, v, _sp in assigns if path == ("Tank",)]
+            if tanks and isinstance(tanks[-1], A.ListLit) and len(tanks[-1].items) > 1:
+                self.bag.warn("W210", f"{name} draws on {len(tanks[-1].items)} tanks: missionseq takes the fuel "
+                                      "from them in the order listed (each until empty), not split by MixRatio as "
+                                      "GMAT does; the total mass and the trajectory are the same, the tanks' "
+                                      "FuelMass differ", tanks[-1].span)
+
+    def _epoch_literal(self, ref: ParamRef | None, value: A.Expr | None) -> None:
+        """A literal given to an epoch parameter in the mission (``Sat.UTCGregorian = '...'``, a stop)."""
+        if ref is None or ref.kind != "sc" or ref.name not in EPOCH_FORMATS or value is None:
+            return
+        literal = value.value if isinstance(value, A.String) else self._literal_number(value)
+        if literal is None:
+            return
+        problem = epoch_problem(literal, ref.name)
+        if problem is not None:
+            self.bag.error("E105", f"{ref.label}: {problem}", value.span)
 
     def _subscriber_params(self) -> dict[tuple[str, str], list]:
         """Resolve the parameters listed in ReportFile.Add and XYPlot.XVariable/YVariables."""
@@ -181,6 +243,10 @@ class _Checker:
             self._warned_types.add(tname)
             self.bag.warn("W201", f"resource type '{tname}' is not modelled by missionseq; it is ignored",
                           stmt.type_span)
+        if tname in ("SolarPowerSystem", "NuclearPowerSystem"):
+            self.bag.warn("W209", f"{tname}: only InitialMaxPower is modelled (a constant power for FixedEfficiency "
+                                  "thrusters); the power margin, bus load, decay, solar coefficients and the "
+                                  "thrusters' usable-power limits are not applied", stmt.type_span)
         for cn in stmt.names:
             prev = self.objects.get(cn.name)
             if prev is not None:
@@ -223,8 +289,24 @@ class _Checker:
                 self.bag.warn("W207", f"{obj.type_name} field '{key[1]}' is accepted but not modelled by "
                                       "missionseq; it is ignored", stmt.target.span)
             return
-        if self._check_value(spec, stmt.value, ".".join(parts), obj):
+        if self._check_value(spec, stmt.value, ".".join(parts), obj) and self._modelled(spec, stmt, parts):
             self.assignments.setdefault(obj.name, []).append((tuple(parts[1:]), stmt.value, stmt.span))
+
+    def _modelled(self, spec: S.FieldSpec, stmt: A.FieldAssign, parts) -> bool:
+        """A value that would switch on physics missionseq does not model is an error (E118): a force
+        named in a script and not applied would be the worst kind of silent result."""
+        if not spec.physics:
+            return True
+        v = stmt.value
+        text = "{}" if isinstance(v, A.ListLit) and not v.items else self._bare_name(v)
+        if text is not None and text.lower() in (m.lower() for m in spec.modelled):
+            return True
+        shown = f"'{text}'" if text is not None else "this value"
+        self.bag.error("E118", f"{'.'.join(parts)} = {shown} needs {spec.physics}, which missionseq does not "
+                               f"model; the run would silently leave it out", v.span,
+                       f"remove the line or set {' or '.join(spec.modelled)} (docs/dynamics.md lists the "
+                       "forces that are modelled)")
+        return False
 
     def _assign_array_element(self, obj: ObjectInfo, stmt: A.FieldAssign) -> None:
         """``A(i, j) = v`` in the resource section: literal 1-based indices within the dimensions."""
@@ -516,6 +598,8 @@ class _Checker:
             case A.Assign():
                 self._assign_target(s.target)
                 self._expr(s.value)
+                if isinstance(s.target, A.Name):
+                    self._epoch_literal(self.refs.get(s.target), s.value)
             case A.Propagate():
                 self._propagate(s)
             case A.Maneuver():
@@ -717,6 +801,7 @@ class _Checker:
                 self.bag.error("E115", f"stopping condition '{st.param.dotted}' needs a value (= ...)", st.param.span)
             else:
                 self._expr(st.value)
+                self._epoch_literal(ref, st.value)
 
     def _cond(self, c: A.Cond) -> None:
         if isinstance(c, A.Logical):
@@ -908,4 +993,5 @@ _COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "
 
 def check(script: A.Script) -> CheckedScript:
     """Check a parsed script; raise :class:`ScriptError` listing every problem found."""
-    return _Checker(script).run()
+    with no_cyclic_gc():
+        return _Checker(script).run()

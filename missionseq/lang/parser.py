@@ -33,6 +33,8 @@ E006  a condition where a value is expected (``x = (a < b)``) or a value where a
       expected (``If x``, ``(a < b) + 1``)
 E007  an array dimension in ``Create Array`` that is not a positive integer
 E008  expression nested too deeply
+E009  a number too large to represent (beyond about 1.8e308)
+E010  ``#Include`` of a file outside the main script's folder tree and the include path
 E099  internal parser error (a bug: please report it)
 ====  ==========================================================================================
 """
@@ -48,7 +50,7 @@ from lark import Token, Tree
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from missionseq.lang import ast
-from missionseq.lang.diagnostics import Diagnostic, DiagnosticBag, ScriptError, did_you_mean
+from missionseq.lang.diagnostics import Diagnostic, DiagnosticBag, ScriptError, did_you_mean, no_cyclic_gc
 from missionseq.lang.grammar import START_FILE, START_LINE, basic_lexer, lark_parser
 from missionseq.lang.span import Span
 
@@ -177,6 +179,62 @@ def _make_token(type_: str, value: str, at: Token, *, zero_width_at_end: bool = 
     if zero_width_at_start:
         return Token(type_, value, at.start_pos, at.line, at.column, at.line, at.column, at.start_pos)
     return Token(type_, value, at.start_pos, at.line, at.column, at.end_line, at.end_column, at.end_pos)
+
+
+_str_new = str.__new__
+
+
+class _LexFailure(Exception):
+    """A character the terminals do not match: the careful lexer reports it."""
+
+
+def _fast_lines(text: str):
+    """The token lists of the logical lines of ``text`` (what :func:`_lex` gives for a text without
+    bad characters), one line at a time; :class:`_LexFailure` at the first bad character.
+
+    The same terminals, ignore set and keyword callbacks as lark's basic lexer, in one loop
+    without its per-token bookkeeping (a 5 MB script lexes several times faster).
+    """
+    lx = basic_lexer()
+    mres = lx.scanner._mres
+    ignore, newline_types, callback = lx.ignore_types, lx.newline_types, lx.callback
+    cur: list[Token] = []
+    pos, line, line_start, end = 0, 1, 0, len(text)
+    while pos < end:
+        for mre in mres:
+            m = mre.match(text, pos)
+            if m:
+                break
+        else:
+            raise _LexFailure(pos)
+        value, type_ = m.group(0), m.lastgroup
+        ignored = type_ in ignore
+        if ignored and type_ not in callback:
+            tok = None
+        else:  # Token(type_, value, pos, line, column) without lark's argument handling
+            tok = _str_new(Token, value)
+            tok.type, tok.value, tok.start_pos, tok.line, tok.column = type_, value, pos, line, pos - line_start + 1
+        if type_ in newline_types:
+            k = value.count("\n")
+            if k:
+                line += k
+                line_start = pos + value.rindex("\n") + 1
+        pos += len(value)
+        if tok is None:
+            continue
+        tok.end_line, tok.end_column, tok.end_pos = line, pos - line_start + 1, pos
+        if type_ in callback:
+            tok = callback[type_](tok)
+        if ignored:
+            continue
+        if tok.type == _NL:
+            if cur:
+                yield cur
+                cur = []
+        else:
+            cur.append(tok)
+    if cur:
+        yield cur
 
 
 def _lex(text: str, file: str, bag: DiagnosticBag) -> list[_Line]:
@@ -449,7 +507,10 @@ class _Builder:
     def token_value(self, tok: Token) -> ast.Expr:
         sp = self.span(tok)
         if tok.type == "NUMBER":
-            return ast.Number(float(tok.value), str(tok.value), sp)
+            value = float(tok.value)
+            if value == float("inf"):
+                self.bag.error("E009", f"number {tok.value} is too large (the largest is about 1.8e308)", sp)
+            return ast.Number(value, str(tok.value), sp)
         if tok.type == "STRING":
             v = str(tok.value)
             return ast.String(v[2:-2] if len(v) >= 4 and v.startswith("''") and v.endswith("''") else v[1:-1], sp)
@@ -836,6 +897,43 @@ def _feed(tokens: Iterable[Token], start: str) -> Tree:
     return ip.feed_eof(last)
 
 
+_PARSE_CACHE: dict[tuple[str, ...], tuple[Tree, dict[int, int], list[Token]]] = {}
+_PARSE_CACHE_MAX = 4096
+_PARSE_CACHE_TOKENS = 64
+
+
+def _parse_cached(tokens: list[Token]) -> Tree:
+    """``_feed(tokens, START_FILE)``, reusing the tree of an earlier piece with the same terminal
+    types (its tokens replaced by these, position by position)."""
+    key = tuple(t.type for t in tokens)
+    hit = _PARSE_CACHE.get(key)
+    if hit is not None:
+        template, index, _keep = hit
+        return _instantiate(template, index, tokens)
+    tree = _feed(tokens, START_FILE)
+    if len(tokens) <= _PARSE_CACHE_TOKENS and len(_PARSE_CACHE) < _PARSE_CACHE_MAX:
+        index = {id(t): i for i, t in enumerate(tokens)}
+        if _only_input_tokens(tree, index):
+            _PARSE_CACHE[key] = (tree, index, list(tokens))  # the tokens kept alive: their ids stay valid
+            return _instantiate(tree, index, tokens)  # the caller may not keep the template's own nodes
+    return tree
+
+
+def _only_input_tokens(tree: Tree, index: dict[int, int]) -> bool:
+    for c in tree.children:
+        if isinstance(c, Tree):
+            if not _only_input_tokens(c, index):
+                return False
+        elif not isinstance(c, Token) or id(c) not in index:
+            return False
+    return True
+
+
+def _instantiate(tree: Tree, index: dict[int, int], tokens: list[Token]) -> Tree:
+    return Tree(tree.data, [_instantiate(c, index, tokens) if isinstance(c, Tree) else tokens[index[id(c)]]
+                            for c in tree.children])
+
+
 def _syntax_diagnostic(e: UnexpectedInput, file: str) -> Diagnostic:
     if isinstance(e, UnexpectedToken):
         tok = e.token
@@ -863,6 +961,8 @@ class _Session:
     files: list[str] = field(default_factory=list)
     stack: list[Path] = field(default_factory=list)
     unquoted: set[Span] = field(default_factory=set)
+    #: folders (resolved) whose trees #Include may read: the main script's folder and the include path
+    roots: list[Path] = field(default_factory=list)
 
     # -- files --------------------------------------------------------------------------------
     def fragment(self, text: str, file: str, base_dir: Path) -> list:
@@ -871,6 +971,17 @@ class _Session:
             self.files.append(file)
         text = text.replace("\r\n", "\n").replace("\r", "\n")
         n_errors = len(self.bag.errors)
+        # fast path: lex, prepare and parse statement by statement, holding one statement's tokens
+        # at a time; any problem (a bad character, a line that does not parse) undoes it and the
+        # careful path below finds and reports every problem
+        snap = (n_errors, len(self.bag.warnings), len(self.files))
+        try:
+            items = self._by_statement((_prepare_line(t) for t in _fast_lines(text)), _Builder(file, self, base_dir))
+        except _LexFailure:
+            items = None
+        if items is not None:
+            return items
+        del self.bag.errors[snap[0]:], self.bag.warnings[snap[1]:], self.files[snap[2]:]
         lines = _lex(text, file, self.bag)
         prepared = [_prepare_line(ln.tokens) for ln in lines]
         builder = _Builder(file, self, base_dir)
@@ -882,6 +993,37 @@ class _Session:
             if tree is not None:
                 return builder.r_start(tree)
         return self._line_by_line(lines, prepared, builder)
+
+    def _by_statement(self, prepared: Iterable[list[Token]], builder: "_Builder") -> list | None:
+        """The file's items, parsed one top-level statement (a line, or a whole block) at a time.
+
+        The grammar's ``start`` is a sequence of items, so this gives the tree of the whole file,
+        piece by piece: each piece's parse tree is freed once it is built into the AST (memory
+        stays proportional to the AST), and a piece whose terminal sequence was seen before reuses
+        that parse, the new tokens put in place (LALR parses depend on terminal types only), so a
+        long script costs little more than its lexing. None if the blocks do not balance or a
+        piece does not parse: the caller then parses the whole file and reports its errors.
+        """
+        items: list = []
+        chunk: list[Token] = []
+        depth = 0
+        for toks in prepared:
+            ty = toks[0].type
+            if ty in _OPENERS:
+                depth += 1
+            elif ty in _CLOSERS:
+                depth -= 1
+                if depth < 0:
+                    return None
+            chunk.extend(toks)
+            if depth == 0:
+                try:
+                    tree = _parse_cached(chunk)
+                except (LarkError, RecursionError):
+                    return None
+                items.extend(builder.r_start(tree))
+                chunk = []
+        return None if chunk else items
 
     def _line_by_line(self, lines: list[_Line], prepared: list[list[Token]], builder: _Builder) -> list:
         file = builder.file
@@ -963,6 +1105,13 @@ class _Session:
             resolved = path.resolve()
         except (OSError, RuntimeError) as e:
             self.bag.error("E003", f"cannot resolve #Include file '{rel}': {e}", span)
+            return []
+        if self.roots and not any(resolved.is_relative_to(r) for r in self.roots):
+            # checked before the file is opened: nothing of it is read or shown, existing or not
+            where = " or ".join(f"'{r}'" for r in self.roots)
+            self.bag.error("E010", f"#Include file '{rel}' is outside the script's folder tree ({where})", span,
+                           hint="an #Include reads only files under the main script's folder; add another folder "
+                                "with --include-path DIR (Python: include_path=[...])")
             return []
         if resolved in self.stack:
             chain = " -> ".join(p.name for p in [*self.stack[self.stack.index(resolved):], resolved])
@@ -1090,7 +1239,8 @@ def _end_span(file: str, text: str) -> Span:
     return Span(file, 1, 1, len(lines), len(lines[-1]) + 1)
 
 
-def parse_text(text: str, file: str = "<string>", *, include_root: Path | None = None) -> ast.Script:
+def parse_text(text: str, file: str = "<string>", *, include_root: Path | None = None,
+               include_path: "Sequence[str | Path]" = ()) -> ast.Script:
     """Parse a mission script.
 
     Parameters
@@ -1101,7 +1251,11 @@ def parse_text(text: str, file: str = "<string>", *, include_root: Path | None =
         Name used in spans and diagnostics (a path, or ``"<string>"``).
     include_root
         Folder that relative ``#Include`` paths of this text are resolved against; default: the
-        folder of ``file`` (the current folder for ``"<string>"``).
+        folder of ``file`` (the current folder for ``"<string>"``). An ``#Include`` may only read
+        files inside this folder's tree (after following symbolic links) or inside a folder of
+        ``include_path``; any other is error E010, raised before the file is opened.
+    include_path
+        Further folders whose trees ``#Include`` may read (the CLI's ``--include-path``).
 
     Returns
     -------
@@ -1113,9 +1267,15 @@ def parse_text(text: str, file: str = "<string>", *, include_root: Path | None =
     ScriptError
         With every syntax/structure problem found (codes in the module docstring).
     """
+    with no_cyclic_gc():
+        return _parse_text(text, file, include_root, include_path)
+
+
+def _parse_text(text: str, file: str, include_root, include_path) -> ast.Script:
     session = _Session()
     try:
         base = Path(include_root) if include_root is not None else Path(file).parent
+        session.roots = [Path(r).resolve() for r in (base, *include_path)]
         if not file.startswith("<"):
             try:
                 session.stack.append(Path(file).resolve())
@@ -1136,8 +1296,11 @@ def parse_text(text: str, file: str = "<string>", *, include_root: Path | None =
         ]) from e
 
 
-def parse_file(path: str | Path) -> ast.Script:
+def parse_file(path: str | Path, include_path: "Sequence[str | Path]" = ()) -> ast.Script:
     """Read and parse a script file (UTF-8; undecodable bytes are reported as bad characters).
+
+    ``#Include`` reads files under the script's folder and under the folders of ``include_path``
+    (see :func:`parse_text`).
 
     Raises
     ------
@@ -1150,4 +1313,4 @@ def parse_file(path: str | Path) -> ast.Script:
     except OSError as e:
         raise ScriptError([Diagnostic("E003", f"cannot read script file: {e.strerror or e}",
                                       Span(str(path), 1, 1, 1, 1))]) from None
-    return parse_text(text, str(path), include_root=p.parent)
+    return parse_text(text, str(path), include_root=p.parent, include_path=include_path)
