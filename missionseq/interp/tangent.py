@@ -304,12 +304,7 @@ class Tangent:
 
         # the value written is the one the command computes; partials at the current state
         hv = REL_STEP * max(abs(v0), 1.0)
-        Wr = np.empty((6, 6))
-        for k in range(6):
-            h = state_step(rv0, k)
-            e = np.zeros(6)
-            e[k] = h
-            Wr[:, k] = (W(rv0 + e, t0, v0) - W(rv0 - e, t0, v0)) / (2 * h)
+        Wr = _state_jacobian(lambda rv: W(rv, t0, v0), rv0)
         Wt = (W(rv0, t0 + EPOCH_STEP_S, v0) - W(rv0, t0 - EPOCH_STEP_S, v0)) / (2 * EPOCH_STEP_S)
         Wv = (W(rv0, t0, v0 + hv) - W(rv0, t0, v0 - hv)) / (2 * hv)
 
@@ -376,13 +371,7 @@ class Tangent:
             dnrm = (comp / nrm) @ C if nrm > 0.0 else np.zeros(self.n)  # |E| at E = 0: subgradient 0
             mass_after = decay * mt - m1 / c_ex * dnrm
         if cs in ("Local", "") and axes not in ("MJ2000Eq", "Inertial") and np.any(S):
-            D = np.empty((3, 6))
-            for k in range(6):
-                h = state_step(rv, k)
-                e = np.zeros(6)
-                e[k] = h
-                D[:, k] = (dv(rv + e, t, comp) - dv(rv - e, t, comp)) / (2 * h)
-            d = d + D @ S
+            d = d + _state_jacobian(lambda r: dv(r, t, comp), rv) @ S
         if np.any(tau):
             d = d + np.outer((dv(rv, t + EPOCH_STEP_S, comp) - dv(rv, t - EPOCH_STEP_S, comp))
                              / (2 * EPOCH_STEP_S), tau)
@@ -612,6 +601,17 @@ class Tangent:
         h = 10.0
         st = frames._origin_state(central, np.array([t - h, t, t + h]))
         return np.concatenate([st[1, 3:], (st[2, 3:] - st[0, 3:]) / (2 * h)])
+
+
+def _state_jacobian(fn, rv: np.ndarray) -> np.ndarray:
+    """Central-difference Jacobian (k, 6) of ``fn(rv) -> (k,)`` at the state ``rv``."""
+    cols = []
+    for k in range(6):
+        h = state_step(rv, k)
+        e = np.zeros(6)
+        e[k] = h
+        cols.append((np.asarray(fn(rv + e)) - np.asarray(fn(rv - e))) / (2 * h))
+    return np.column_stack(cols)
 
 
 def _time_stop(name: str) -> bool:
