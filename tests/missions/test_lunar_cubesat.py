@@ -188,7 +188,7 @@ def test_study_covariance_is_the_documented_repair_of_the_papers_matrix():
 def test_od_study_ut_lc_mc_through_the_transfer_planner(tmp_path):
     """The study with a reduced Monte Carlo: every point re-planned (or its failure counted), the
     nominal re-plan from the planning epoch is the transfer's design, and UT and LC agree as the
-    paper's do (its Tables 2-3: within about 10 %) for this nearly linear re-plan."""
+    paper's do (its Tables 2-3: within about 10 %; ours within 1 %) for this nearly linear re-plan."""
     from missionseq.interp.analysis_glue import AnalysisOptions
     from missionseq.interp.run import run_checked
     from missionseq.lang.checker import check
@@ -236,4 +236,5 @@ def test_od_study_ut_lc_mc_through_the_transfer_planner(tmp_path):
         d_ut = np.sqrt(np.trace(np.array(ut["cov"])[np.ix_(j, j)]))
         d_lc = np.sqrt(np.trace(np.array(lc["cov"])[np.ix_(j, j)]))
         assert d_lc > 0 and np.isfinite(d_ut)
-        assert abs(d_ut - d_lc) <= 0.25 * d_lc, (burn, d_ut, d_lc)
+        # docs/od_study.md: 0.8 % (pre-flyby) and 0.4 % (long burn) apart for this nearly linear re-plan
+        assert abs(d_ut - d_lc) <= 0.02 * d_lc, (burn, d_ut, d_lc)
