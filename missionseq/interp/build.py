@@ -150,7 +150,7 @@ def initial_world(res: Resources, frames) -> World:
             name=name, epoch=epoch, rv=rv, dry_mass=float(v["DryMass"]), tanks=tanks,
             thrusters=_hardware(res, name, ("ChemicalThruster", "ElectricThruster")),
             cr=float(v["Cr"]), cd=float(v["Cd"]), srp_area=float(v["SRPArea"]), drag_area=float(v["DragArea"]),
-            covariance=None if cov is None else np.array(cov, dtype=float),
+            covariance=None if cov is None else np.array(cov, dtype=float), date_format=fmt,
         )
     if problems:
         raise ScriptError(problems)

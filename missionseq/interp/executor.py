@@ -116,6 +116,9 @@ class Executor:
         if self.checked.calls.get(s) == "spacecraft_copy":
             self._copy_spacecraft(s.value.parts[0], s.target.parts[0])
             return
+        if str(self.checked.calls.get(s, "")).startswith("date_format:"):  # Sat.DateFormat = UTCGregorian
+            self.compiler.assign_target(s.target, self.checked.calls[s].split(":", 1)[1], self.world)
+            return
         self.compiler.assign_target(s.target, self.value(s.value), self.world)
 
     def _copy_spacecraft(self, src: str, dst: str) -> None:

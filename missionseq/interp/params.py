@@ -82,6 +82,10 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         return (sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)) / SECONDS_PER_DAY
     if name.endswith("ModJulian") or name.endswith("Gregorian"):
         return from_tdb(sc.epoch, name)
+    if name == "Epoch":
+        return from_tdb(sc.epoch, sc.date_format)
+    if name == "DateFormat":
+        return sc.date_format
     if name == "CurrA1MJD":
         return from_tdb(sc.epoch, "A1ModJulian")
     if name == "TotalMass":
@@ -130,6 +134,16 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
 
         sc = world.spacecraft[ref.owner]
         sc.epoch = float(to_tdb(str(value) if ref.name.endswith("Gregorian") else float(value), ref.name))
+    elif k == "sc" and ref.name == "DateFormat":
+        from missionseq.model.schema import EPOCH_FORMATS
+
+        if str(value) not in EPOCH_FORMATS:
+            raise RunError("R104", f"{ref.owner}.DateFormat cannot be {value!r}; choose one of "
+                                   f"{', '.join(EPOCH_FORMATS)}")
+        world.spacecraft[ref.owner].date_format = str(value)
+    elif k == "sc" and ref.name == "Epoch":
+        sc = world.spacecraft[ref.owner]
+        write(ParamRef("sc", ref.owner, ref.owner_type, sc.date_format), value, world, frames)
     elif k == "sc" and ref.name in _KEPLERIAN:
         _set_keplerian(ref, float(value), world.spacecraft[ref.owner], frames)
     else:

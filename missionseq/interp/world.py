@@ -38,6 +38,8 @@ class SpacecraftState:
     covariance_epoch: float | None = None
     #: finite burns currently firing on this spacecraft (names)
     active_burns: list[str] = field(default_factory=list)
+    #: the format ``Sat.Epoch`` is read and set in (the resource's DateFormat; set in the mission)
+    date_format: str = "TAIModJulian"
 
     @property
     def total_mass(self) -> float:

@@ -513,6 +513,8 @@ class _Checker:
         match s:
             case A.Assign() if self._spacecraft_name(s.target) is not None:
                 self._spacecraft_copy(s)
+            case A.Assign() if self._is_date_format(s.target):
+                self._date_format(s)
             case A.Assign():
                 self._assign_target(s.target)
                 self._expr(s.value)
@@ -791,6 +793,21 @@ class _Checker:
                                    f"({dst}: {', '.join(self.attached.get(dst, [])) or 'none'}; "
                                    f"{src}: {', '.join(self.attached.get(src, [])) or 'none'})", s.span)
         self.calls[s] = "spacecraft_copy"
+
+    def _is_date_format(self, t) -> bool:
+        obj = self.objects.get(t.parts[0]) if isinstance(t, A.Name) else None
+        return obj is not None and obj.type_name == "Spacecraft" and len(t.parts) == 2 and t.parts[1] == "DateFormat"
+
+    def _date_format(self, s: A.Assign) -> None:
+        """``Sat.DateFormat = UTCGregorian`` (a bare name or quoted text, as GMAT takes it): the
+        format later ``Sat.Epoch`` reads and assignments use."""
+        self._settable(s.target)
+        v = s.value.value if isinstance(s.value, A.String) else self._bare_name(s.value)
+        if v not in S.EPOCH_FORMATS:
+            self.bag.error("E104", f"{s.target.dotted} cannot be {v or 'this value'}; choose one of "
+                                   f"{', '.join(S.EPOCH_FORMATS)}", s.value.span, did_you_mean(v or "", S.EPOCH_FORMATS))
+            return
+        self.calls[s] = "date_format:" + v
 
     def _assign_target(self, t) -> None:
         if isinstance(t, A.Call):

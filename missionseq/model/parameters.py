@@ -53,6 +53,10 @@ SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
     **_p("CurrA1MJD", "none", "day"),
     **{f: ParamInfo(f, "none", "day", settable=True) for f in EPOCH_FORMATS if f.endswith("ModJulian")},
     **{f: ParamInfo(f, "none", "", kind="string", settable=True) for f in EPOCH_FORMATS if f.endswith("Gregorian")},
+    # the epoch in the spacecraft's current DateFormat (text for a Gregorian format), and that format
+    **_p("Epoch", "none", "", kind="epoch", settable=True, doc="in the spacecraft's current DateFormat"),
+    **_p("DateFormat", "none", "", kind="string", settable=True,
+         doc="format of Epoch from here on (a name or quoted text)"),
     **_p("TotalMass DryMass", "none", "kg"),
     **_p("Cr Cd SRPArea DragArea", "none", ""),
 }

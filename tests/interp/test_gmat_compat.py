@@ -119,3 +119,37 @@ def test_gmat_drag_settings_load_with_a_warning():
             "BeginMissionSequence;\n")
     checked = check(parse_text(text, "drag.mission"))
     assert [d.code for d in checked.warnings].count("W207") == 2
+
+
+def test_epoch_and_dateformat_in_the_mission_sequence(tmp_path):
+    # GMAT reads and sets Sat.Epoch in the spacecraft's current DateFormat, which the mission may change
+    text = HEAD + """Create Variable tai taiBack x0 x1
+Create String g0 g1 fmt
+BeginMissionSequence;
+g0 = Sat.Epoch
+x0 = Sat.X
+Sat.Epoch = '01 Jan 2021 00:00:00.000'
+g1 = Sat.Epoch
+Sat.DateFormat = TAIModJulian
+tai = Sat.Epoch
+Sat.Epoch = 28000.5
+taiBack = Sat.TAIModJulian
+Sat.DateFormat = 'UTCGregorian'
+fmt = Sat.DateFormat
+x1 = Sat.X
+"""
+    v = run(text, tmp_path)["variables"]
+    assert v["g0"] == "01 Jan 2020 00:00:00.000" and v["g1"] == "01 Jan 2021 00:00:00.000"
+    # 2021-01-01 00:00 UTC = MJD 59215 UTC; TAI - UTC = 37 s; GMAT ModJulian = MJD - 29999.5
+    assert (v["tai"] - (59215.0 - 29999.5)) * 86400.0 == pytest.approx(37.0, abs=1e-5)
+    assert v["taiBack"] == pytest.approx(28000.5, abs=1e-10)
+    assert v["fmt"] == "UTCGregorian" and v["x1"] == v["x0"]
+
+
+def test_an_unknown_dateformat_in_the_mission_is_a_positioned_error():
+    from missionseq.lang.diagnostics import ScriptError
+
+    with pytest.raises(ScriptError) as e:
+        check(parse_text(HEAD + "BeginMissionSequence;\nSat.DateFormat = UTCGregorain\n", "bad.mission"))
+    d = e.value.diagnostics[0]
+    assert d.code == "E104" and d.span.line == 13 and "UTCGregorian" in (d.hint or "")
