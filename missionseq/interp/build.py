@@ -37,6 +37,8 @@ def literal(e: A.Expr):
             return -e.operand.value if e.op == "-" else e.operand.value
         case A.Unary() if isinstance(e.operand, A.Name):
             return e.op + e.operand.dotted
+        case A.Binary() if e.op == "-" and isinstance(e.right, (A.Name, A.Number)):  # CCSDS-OEM
+            return f"{literal(e.left)}-{e.right.dotted if isinstance(e.right, A.Name) else e.right.text}"
         case A.ListLit():
             return [literal(x) for x in e.items]
         case A.Matrix():
@@ -82,7 +84,12 @@ def collect(checked: CheckedScript) -> Resources:
     for name, assigns in checked.assignments.items():
         for path, value, span in assigns:
             key = ".".join(path)
-            values.setdefault(name, {})[key] = literal(value)
+            v = literal(value)
+            spec = S.TYPES[checked.objects[name].type_name].fields.get(key) \
+                if checked.objects[name].type_name in S.TYPES else None
+            if spec is not None and spec.kind == "string" and not isinstance(value, A.String):
+                v = value.text if isinstance(value, A.Number) else str(v)  # unquoted text: Sat.Id = 2
+            values.setdefault(name, {})[key] = v
             spans.setdefault(name, {})[key] = span
     return Resources(checked, values, spans)
 

@@ -116,6 +116,8 @@ class Executor:
         if self.checked.calls.get(s) == "spacecraft_copy":
             self._copy_spacecraft(s.value.parts[0], s.target.parts[0])
             return
+        if self.checked.calls.get(s) == "ignored":  # a GUI field (warned W202 by the checker)
+            return
         if str(self.checked.calls.get(s, "")).startswith("date_format:"):  # Sat.DateFormat = UTCGregorian
             self.compiler.assign_target(s.target, self.checked.calls[s].split(":", 1)[1], self.world)
             return

@@ -389,7 +389,8 @@ class _Checker:
                 return False
             return True
         if k == "string":
-            if not isinstance(value, A.String):
+            # GMAT also takes unquoted text: file names (rf.Filename = out.txt), numeric ids (Sat.Id = 2)
+            if not isinstance(value, A.String) and self._bare_name(value) is None:
                 self.bag.error("E104", f"{what} takes a quoted string", value.span)
                 return False
             return True
@@ -489,6 +490,10 @@ class _Checker:
             return e.value
         if isinstance(e, A.Unary) and e.op == "-" and isinstance(e.operand, A.Name):
             return "-" + e.operand.dotted
+        if isinstance(e, A.Binary) and e.op == "-":  # GMAT's unquoted CCSDS-OEM, SPICE-SGP4
+            left, right = _Checker._bare_name(e.left), _Checker._bare_name(e.right)
+            if left is not None and right is not None and not isinstance(e.right, A.Binary):
+                return f"{left}-{right}"
         return None
 
     def _collect_hardware(self) -> None:
@@ -515,6 +520,9 @@ class _Checker:
                 self._spacecraft_copy(s)
             case A.Assign() if self._is_date_format(s.target):
                 self._date_format(s)
+            case A.Assign() if self._gui_field(s.target) is not None:
+                self.bag.warn("W202", f"GUI field '{self._gui_field(s.target)}' is ignored", s.target.span)
+                self.calls[s] = "ignored"
             case A.Assign():
                 self._assign_target(s.target)
                 self._expr(s.value)
@@ -793,6 +801,16 @@ class _Checker:
                                    f"({dst}: {', '.join(self.attached.get(dst, [])) or 'none'}; "
                                    f"{src}: {', '.join(self.attached.get(src, [])) or 'none'})", s.span)
         self.calls[s] = "spacecraft_copy"
+
+    def _gui_field(self, t) -> str | None:
+        """``Sat.OrbitColor = Red`` in the mission sequence: the field's name if it is GUI-only."""
+        obj = self.objects.get(t.parts[0]) if isinstance(t, A.Name) and len(t.parts) == 2 else None
+        if obj is None:
+            return None
+        fields = (S.BODY_FIELDS if obj.type_name == "CelestialBody" else {}) if obj.builtin else \
+            S.TYPES[obj.type_name].fields if obj.type_name in S.TYPES else {}
+        spec = fields.get(t.parts[1])
+        return t.parts[1] if spec is not None and spec.kind == "gui" else None
 
     def _is_date_format(self, t) -> bool:
         obj = self.objects.get(t.parts[0]) if isinstance(t, A.Name) else None

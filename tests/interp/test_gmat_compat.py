@@ -153,3 +153,33 @@ def test_an_unknown_dateformat_in_the_mission_is_a_positioned_error():
         check(parse_text(HEAD + "BeginMissionSequence;\nSat.DateFormat = UTCGregorain\n", "bad.mission"))
     d = e.value.diagnostics[0]
     assert d.code == "E104" and d.span.line == 13 and "UTCGregorian" in (d.hint or "")
+
+
+def test_gmat_unquoted_values_and_empty_list_entries(tmp_path):
+    # GMAT's own samples write these: an unquoted file name and file format, a numeric Id, a GUI
+    # list with an empty entry, a GUI field set in the mission sequence
+    from missionseq.io.oem import read_oem
+
+    text = HEAD + """Sat.Id = 21639
+Create Propagator P
+Create ReportFile rf
+rf.Filename = steps.txt
+rf.Add = {Sat.ElapsedSecs, , Sat.Earth.SMA}
+Create EphemerisFile eph
+eph.Spacecraft = Sat
+eph.FileFormat = CCSDS-OEM
+eph.Filename = sat.oem
+Create OrbitView view
+view.Add = {Sat, , Earth}
+BeginMissionSequence;
+Sat.OrbitColor = Red
+Propagate P(Sat) {Sat.ElapsedSecs = 600}
+"""
+    checked = check(parse_text(text, "compat.mission"))
+    assert [w.code for w in checked.warnings if "OrbitColor" in w.message] == ["W202"]
+    result = run_checked(checked, tmp_path, quiet=True, progress=False)
+    rows = [ln.split() for ln in (tmp_path / "steps.txt").read_text().splitlines()[1:] if ln.strip()]
+    assert len(rows[0]) == 2 and float(rows[-1][0]) == pytest.approx(600.0)
+    assert float(rows[-1][1]) == pytest.approx(7200.0, rel=1e-9)  # two-body SMA is constant
+    (seg,) = read_oem(tmp_path / "sat.oem")
+    assert np.allclose(seg.states[-1], result["spacecraft"]["Sat"]["state"], rtol=0, atol=1e-9)
