@@ -252,12 +252,17 @@ def render_functions() -> str:
     from missionseq.lang import checker as C
 
     def fn_rows(table):
-        return [f"| {_code(n)} | {k} |" for n, k in table.items()]
+        return [f"| {_code(n)} | {k}{' or more' if n in C.VARIADIC_FUNCTIONS else ''} |" for n, k in table.items()]
 
     out = ["Scalar functions (element-wise on arrays):", "", "| Function | Arguments |", "| --- | --- |"]
     out += fn_rows(C.SCALAR_FUNCTIONS)
     out += ["", "Vector and matrix functions:", "", "| Function | Arguments |", "| --- | --- |"]
     out += fn_rows(C.MATRIX_FUNCTIONS)
+    out += ["", "Text functions:", "", "| Function | Arguments |", "| --- | --- |"]
+    out += fn_rows(C.STRING_FUNCTIONS)
+    out += ["", "Random numbers (`SetSeed(n)` as a command seeds them):", "", "| Function | Arguments |",
+            "| --- | --- |"]
+    out += fn_rows(C.RANDOM_FUNCTIONS)
     out += ["", "Constants: " + ", ".join(_code(c) for c in sorted(C.CONSTANTS)) + ".", "",
             "| Options of | Allowed names |", "| --- | --- |",
             f"| `Vary` | {', '.join(_code(o) for o in C.VARY_OPTIONS)} |",

@@ -188,6 +188,9 @@ class Executor:
         raise StopMission()
 
     def _other(self, s: A.OtherCommand) -> None:
+        seed = self.checked.calls.get(s, "")
+        if seed.startswith("setseed:"):  # SetSeed(n)
+            self.compiler.random.set_seed(float(seed.split(":", 1)[1]))
         return None  # plot-only commands (the checker rejected all others)
 
     # ---------------------------------------------------------------- control flow

@@ -39,7 +39,37 @@ FUNCTIONS: dict[str, Callable] = {
     "zeros": lambda m, n: np.zeros((int(m), int(n))),
     "ones": lambda m, n: np.ones((int(m), int(n))),
     "eye": lambda n: np.eye(int(n)),
+    "diag": lambda a: _diag(a),
+    "sprintf": lambda fmt, *args: _sprintf(fmt, args),
+    "strcat": lambda *args: "".join(_text(a, "strcat") for a in args),
+    "strcmp": lambda a, b: 1.0 if _text(a, "strcmp") == _text(b, "strcmp") else 0.0,
+    "strfind": lambda a, b: float(_text(a, "strfind").find(_text(b, "strfind")) + 1 or -1),
 }
+
+
+def _diag(a):
+    """MATLAB's diag: a vector -> the square matrix with it on the diagonal; a matrix -> its
+    diagonal as a column."""
+    arr = np.atleast_2d(np.asarray(a, dtype=float))
+    if 1 in arr.shape:
+        return np.diag(arr.ravel())
+    return np.diag(arr).reshape(-1, 1)
+
+
+def _text(v, fn: str) -> str:
+    if not isinstance(v, str):
+        raise TypeError(f"{fn} takes text, not a number")
+    return v
+
+
+def _sprintf(fmt, args) -> str:
+    """GMAT's sprintf: C format specs (``%10.7f``, ``%e``, ``%g``, ``%s``), one argument each (GMAT
+    counts the ``%`` and ``*`` signs of the format against the arguments)."""
+    fmt = _text(fmt, "sprintf")
+    if fmt.count("%") + fmt.count("*") != len(args):
+        raise TypeError("the number of format specs and arguments does not match")
+    vals = tuple(a if isinstance(a, str) else float(np.asarray(a, dtype=float).reshape(())) for a in args)
+    return fmt % vals
 
 
 def _unwrap(v):
@@ -77,6 +107,10 @@ class Compiler:
         self.checked = checked
         self.frames = frames
         self._cache: dict[object, Compiled] = {}
+        from missionseq.interp.gmat_random import GmatRandom
+
+        #: rand()/randn() draw from GMAT's generator; SetSeed(n) re-seeds it
+        self.random = GmatRandom()
 
     def expr(self, e: A.Expr) -> Compiled:
         f = self._cache.get(e)
@@ -157,7 +191,7 @@ class Compiler:
                 return float(arr[idx[0], idx[1]])
             return element
         name = canonical_function(e.func.dotted)
-        fn = FUNCTIONS[name]
+        fn = {"rand": self.random.uniform, "randn": self.random.gaussian}.get(name) or FUNCTIONS[name]
         span = e.span
 
         def call(w):

@@ -36,6 +36,7 @@ W207    a real GMAT field missionseq does not model (attitude, estimation, mass 
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Iterable
 
@@ -58,7 +59,13 @@ SCALAR_FUNCTIONS = {
 #: Vector/matrix functions: name -> number of arguments.
 MATRIX_FUNCTIONS = {"norm": 1, "cross": 2, "transpose": 1, "inv": 1, "det": 1, "dot": 2, "zeros": 2, "ones": 2,
                     "eye": 1}
-FUNCTIONS = {**SCALAR_FUNCTIONS, **MATRIX_FUNCTIONS}
+MATRIX_FUNCTIONS["diag"] = 1
+#: Text functions (GMAT R2018a and later): name -> number of arguments (a minimum if VARIADIC).
+STRING_FUNCTIONS = {"sprintf": 1, "strcat": 1, "strcmp": 2, "strfind": 2}
+#: Random numbers (GMAT's generator; ``SetSeed(n)`` as a command seeds it).
+RANDOM_FUNCTIONS = {"rand": 0, "randn": 0}
+VARIADIC_FUNCTIONS = ("sprintf", "strcat")
+FUNCTIONS = {**SCALAR_FUNCTIONS, **MATRIX_FUNCTIONS, **STRING_FUNCTIONS, **RANDOM_FUNCTIONS}
 _FUNCTIONS_BY_LOWER = {name.lower(): name for name in FUNCTIONS}
 
 
@@ -572,6 +579,10 @@ class _Checker:
                 pass
             case A.RunCovarianceAnalysis():
                 estimation_check.check_estimator(self, s, self._checked_estimators)
+            case A.OtherCommand() if s.keyword == "CallFunction" and _SET_SEED.match(s.text):
+                self.calls[s] = "setseed:" + _SET_SEED.match(s.text).group(1)
+            case A.OtherCommand() if s.keyword == "CallFunction" and re.match(r"\s*SetSeed\s*\(", s.text):
+                self.bag.error("E112", "SetSeed takes one whole number, e.g. SetSeed(1)", s.span)
             case A.OtherCommand():
                 if s.keyword in PLOT_ONLY_COMMANDS:
                     self.bag.warn("W203", f"plot-only command '{s.keyword}' is ignored", s.span)
@@ -780,7 +791,10 @@ class _Checker:
                            did_you_mean(fname, list(FUNCTIONS) + [n for n, o in self.objects.items() if o.type_name == "Array"]))
             return
         fname = canon
-        if len(e.args) != FUNCTIONS[fname]:
+        if fname in VARIADIC_FUNCTIONS and len(e.args) < FUNCTIONS[fname]:
+            self.bag.error("E112", f"{fname} takes at least {FUNCTIONS[fname]} argument(s), not {len(e.args)}",
+                           e.span)
+        elif fname not in VARIADIC_FUNCTIONS and len(e.args) != FUNCTIONS[fname]:
             self.bag.error("E112", f"{fname} takes {FUNCTIONS[fname]} argument(s), not {len(e.args)}", e.span)
         self.calls[e] = "function"
         for a in e.args:
@@ -935,6 +949,9 @@ class _Checker:
         self.bag.error("E107", f"'{n.dotted}' is not a parameter path", n.span)
         return None
 
+
+#: ``SetSeed(1)``: GMAT's built-in function that seeds rand() and randn(); a whole number.
+_SET_SEED = re.compile(r"\s*SetSeed\s*\(\s*(\d+(?:\.0*)?)\s*\)\s*;?\s*$")
 
 _COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "Target", "Optimize", "Vary",
                   "Achieve", "Minimize", "NonlinearConstraint", "Report", "Toggle", "Stop", "If", "While", "For",
