@@ -114,12 +114,15 @@ _ATTITUDE_FIELDS = (
     "BodyConstraintVectorY", "BodyConstraintVectorZ", "AttitudeReferenceBody", "AttitudeConstraintType",
     "SpinRate", "SpinAxis", "InitialPrecessionAngle", "InitialSpinAngle", "NutationReferenceVector",
     "PrecessionRate", "NutationAngle", "AttitudeSpiceKernelName", "SCClockSpiceKernelName",
-    "FrameSpiceKernelName", "OrbitSpiceKernelName", "EphemerisName", "ModelType",
+    "FrameSpiceKernelName", "OrbitSpiceKernelName", "EphemerisName", "ModelType", "AttitudeFileName",
+    "BodySpinAxisX", "BodySpinAxisY", "BodySpinAxisZ", "NutationReferenceVectorX", "NutationReferenceVectorY",
+    "NutationReferenceVectorZ",
 )
 _ESTIMATION_FIELDS = ("SolveFors", "CdSigma", "CrSigma", "EstimationStateType", "ProcessNoiseModel",
                       "AddPlates", "SPADSRPInterpolationMethod", "SPADDragFile", "SPADDragScaleFactor",
                       "SPADDragInterpolationMethod", "TLONG", "Cd_Sigma", "Cr_Sigma", "SPADSRPFile",
-                      "SPADSRPScaleFactor")
+                      "SPADSRPScaleFactor", "SPADSRPScaleFactorSigma", "SPADDragScaleFactorSigma",
+                      "AtmosDensityScaleFactorSigma")
 
 _POINT_TYPES = ("Spacecraft", "LibrationPoint", "Barycenter")
 _POINT_BUILTINS = CELESTIAL_BODIES + SPECIAL_POINTS
@@ -162,6 +165,8 @@ SPACECRAFT = TypeSpec(
         "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
                                   doc="opt-in repair of a non-PSD OrbitErrorCovariance (extension)"),
         "Id": _str("SatId"), "NAIFId": _int(), "NAIFIdReferenceFrame": _int(),
+        "AtmosDensityScaleFactor": _real(1.0, lo=1.0, hi=1.0,
+                                         doc="GMAT's drag density scale factor: only its default 1 (no scaling)"),
         "Attitude": ANY,
         **_unmodelled(*_ATTITUDE_FIELDS, *_ESTIMATION_FIELDS),
         **_gui(),
@@ -328,7 +333,9 @@ _GMAT_OPTIMIZERS = {
                           "FeasibilityMode": ANY, "HessianUpdateMethod": ANY, "MaximumElasticWeight": ANY,
                           "TimeFactor": ANY, "Display": ANY, "TolX": ANY, "TolFun": ANY, "TolCon": ANY,
                           "MaxIter": ANY, "MaxFunEvals": ANY, "DiffMaxChange": ANY, "DiffMinChange": ANY,
-                          "UseFdJacobian": ANY, "FunctionTolerance": ANY},
+                          "UseFdJacobian": ANY, "FunctionTolerance": ANY,
+                          **_unmodelled("SpecsFileName", "OverrideSpecsFileValues", "CheckPhysicalTolerances",
+                                        "MaximumLineSearches", "UseFeasibility")},
                  category="solver")
     for name in ("Yukon", "VF13ad", "SNOPT", "FminconOptimizer")
 }

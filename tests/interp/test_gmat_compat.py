@@ -183,3 +183,26 @@ Propagate P(Sat) {Sat.ElapsedSecs = 600}
     assert float(rows[-1][1]) == pytest.approx(7200.0, rel=1e-9)  # two-body SMA is constant
     (seg,) = read_oem(tmp_path / "sat.oem")
     assert np.allclose(seg.states[-1], result["spacecraft"]["Sat"]["state"], rtol=0, atol=1e-9)
+
+
+def test_more_unmodelled_gmat_fields_warn_and_a_density_scale_other_than_1_is_refused():
+    from missionseq.lang.diagnostics import ScriptError
+
+    text = HEAD + """Sat.AttitudeFileName = 'att.aem'
+Sat.BodySpinAxisX = 1
+Sat.SPADSRPScaleFactorSigma = 0.1
+Sat.AtmosDensityScaleFactor = 1.0
+Sat.AtmosDensityScaleFactorSigma = 1.0
+Create SNOPT opt
+opt.SpecsFileName = 'SNOPT.spec'
+opt.OverrideSpecsFileValues = true
+Create VF13ad vf
+vf.MaximumLineSearches = 20
+BeginMissionSequence
+"""
+    warned = {w.message.split("'")[1] for w in check(parse_text(text, "w.mission")).warnings if w.code == "W207"}
+    assert {"AttitudeFileName", "BodySpinAxisX", "SPADSRPScaleFactorSigma", "AtmosDensityScaleFactorSigma",
+            "SpecsFileName", "OverrideSpecsFileValues", "MaximumLineSearches"} <= warned
+    with pytest.raises(ScriptError) as e:
+        check(parse_text(HEAD + "Sat.AtmosDensityScaleFactor = 1.5\nBeginMissionSequence\n", "w.mission"))
+    assert e.value.diagnostics[0].code == "E105" and e.value.diagnostics[0].span.line == 12
