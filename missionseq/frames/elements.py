@@ -655,6 +655,31 @@ def _p_longitude(s, *_):
     return np.arctan2(s[:, 1], s[:, 0]) / DEG
 
 
+def _spherical(which: str):
+    """GMAT's spherical elements (StateConversionUtil::CartesianToSphericalRADEC / AZFPA), deg:
+    RA/DEC of the position, RAV/DECV of the velocity (atan2 in (-180, 180], asin), AZI the
+    velocity azimuth from local north towards east, FPA the angle from the position to the
+    velocity vector (90 on a circular orbit)."""
+    def f(s, *_):
+        r, v = s[:, :3], s[:, 3:]
+        rmag, vmag = np.linalg.norm(r, axis=1), np.linalg.norm(v, axis=1)
+        if which == "RA":
+            return np.arctan2(r[:, 1], r[:, 0]) / DEG
+        if which == "DEC":
+            return np.arcsin(r[:, 2] / rmag) / DEG
+        if which == "RAV":
+            return np.arctan2(v[:, 1], v[:, 0]) / DEG
+        if which == "DECV":
+            return np.arcsin(v[:, 2] / vmag) / DEG
+        if which == "FPA":
+            return np.arccos(np.clip(_dot(r, v) / (rmag * vmag), -1.0, 1.0)) / DEG
+        lam, dec = np.arctan2(r[:, 1], r[:, 0]), np.arcsin(r[:, 2] / rmag)
+        east = np.stack([-np.sin(lam), np.cos(lam), np.zeros_like(lam)], axis=1)
+        north = np.stack([-np.sin(dec) * np.cos(lam), -np.sin(dec) * np.sin(lam), np.cos(dec)], axis=1)
+        return np.arctan2(_dot(east, v), _dot(north, v)) / DEG
+    return f
+
+
 def _registry() -> dict[str, ParameterInfo]:
     CS, CB = "CoordinateSystem", "CelestialBody"
     P = ParameterInfo
@@ -703,6 +728,12 @@ def _registry() -> dict[str, ParameterInfo]:
         P("Latitude", "deg", CB, False, _p_latitude, "planetodetic latitude [-90, 90]",
           needs_shape=True, body_fixed=True),
         P("Longitude", "deg", CB, False, _p_longitude, "longitude (-180, 180]", body_fixed=True),
+        P("RA", "deg", CS, False, _spherical("RA"), "right ascension of the position (-180, 180]"),
+        P("DEC", "deg", CS, False, _spherical("DEC"), "declination of the position [-90, 90]"),
+        P("RAV", "deg", CS, False, _spherical("RAV"), "right ascension of the velocity (-180, 180]"),
+        P("DECV", "deg", CS, False, _spherical("DECV"), "declination of the velocity [-90, 90]"),
+        P("AZI", "deg", CS, False, _spherical("AZI"), "azimuth of the velocity, from local north towards east"),
+        P("FPA", "deg", CS, False, _spherical("FPA"), "angle from the position to the velocity [0, 180] (GMAT's FPA: 90 on a circle)"),
     ]
     return {p.name: p for p in items}
 

@@ -31,6 +31,7 @@ SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
     **_p("VX VY VZ", "frame", "km/s", settable=True),
     **_p("INC RAAN AOP", "frame", "deg", settable=True),
     **_p("HX HY HZ", "frame", "km^2/s"),
+    **_p("RA DEC RAV DECV AZI FPA", "frame", "deg"),
     **_p("HMAG", "body", "km^2/s"),
     **_p("SMA", "body", "km", settable=True),
     **_p("RadPer RadApo RMAG Altitude", "body", "km"),
