@@ -154,7 +154,7 @@ class PropagationService:
             raise RunError("R305", "propagating with several different propagators in one command is not "
                                    "supported yet; use one Propagate per propagator", s.span)
         prop_name = s.groups[0].propagator
-        names = [sc.parts[0] for g in s.groups for sc in g.spacecraft]
+        names = [n for g in s.groups for sc in g.spacecraft for n in ex.checked.members(sc.parts[0])]
         sats = [ex.world.spacecraft[n] for n in names]
         t0 = sats[0].epoch
         if any(abs(sc.epoch - t0) > 1e-6 for sc in sats):

@@ -121,6 +121,12 @@ class CheckedScript:
     hardware_owner: dict[str, str] = field(default_factory=dict)
     #: parameters named in subscriber fields: (object, field) -> [(text, ParamRef)]
     subscriber_params: dict[tuple[str, str], list] = field(default_factory=dict)
+    #: Formation -> its spacecraft (``Propagate Prop(form)`` moves them together)
+    formations: dict[str, list[str]] = field(default_factory=dict)
+
+    def members(self, name: str) -> list[str]:
+        """The spacecraft a Propagate of ``name`` moves: a Formation's members, else the name."""
+        return self.formations.get(name, [name])
 
     def of_type(self, *types: str) -> list[str]:
         return [n for n, o in self.objects.items() if o.type_name in types and not o.builtin]
@@ -136,6 +142,7 @@ class _Checker:
         self.calls: dict[object, str] = {}
         self.attached: dict[str, list[str]] = {}  # spacecraft -> hardware names
         self.hardware_owner: dict[str, str] = {}
+        self.formations: dict[str, list[str]] = {}
         self._warned_types: set[str] = set()
         self._warned_fields: set[tuple[str, str]] = set()
         self._checked_estimators: set[str] = set()
@@ -151,11 +158,16 @@ class _Checker:
             if isinstance(stmt, A.FieldAssign):
                 self._field_assign(stmt)
         self._collect_hardware()
+        for name in [n for n, o in self.objects.items() if o.type_name == "Formation"]:
+            for path, value, _span in self.assignments.get(name, []):
+                if path == ("Add",):
+                    items = value.items if isinstance(value, A.ListLit) else (value,)
+                    self.formations.setdefault(name, []).extend(n for n in map(self._bare_name, items) if n)
         sub_params = self._subscriber_params()
         self._block(self.script.mission, stack=())
         self.bag.raise_if_errors()
         return CheckedScript(self.script, self.objects, self.assignments, self.refs, self.calls,
-                             list(self.bag.warnings), self.hardware_owner, sub_params)
+                             list(self.bag.warnings), self.hardware_owner, sub_params, self.formations)
 
     def _subscriber_params(self) -> dict[tuple[str, str], list]:
         """Resolve the parameters listed in ReportFile.Add and XYPlot.XVariable/YVariables."""
@@ -534,7 +546,7 @@ class _Checker:
                 self._assign_target(s.target)
                 self._expr(s.value)
             case A.Propagate():
-                self._propagate(s)
+                self._propagate(s, stack)
             case A.Maneuver():
                 self._need(s.burn, s.burn_span, ("ImpulsiveBurn",), "Maneuver")
                 self._spacecraft(s.spacecraft)
@@ -714,13 +726,21 @@ class _Checker:
             else:
                 self._expr(o.value)
 
-    def _propagate(self, s: A.Propagate) -> None:
+    def _propagate(self, s: A.Propagate, stack: tuple = ()) -> None:
         sats: list[str] = []
         for g in s.groups:
             self._need(g.propagator, g.propagator_span, ("Propagator",), "Propagate")
             for sc in g.spacecraft:
-                if self._spacecraft(sc) is not None:
+                obj = self.objects.get(sc.parts[0]) if len(sc.parts) == 1 else None
+                if obj is not None and obj.type_name == "Formation":
+                    if stack:  # the solver and analysis derivatives follow single spacecraft
+                        self.bag.error("E114", f"missionseq cannot propagate the Formation '{obj.name}' inside "
+                                               f"{stack[-1]['kind']}; name its spacecraft instead", sc.span)
+                    sats.extend(self.formations.get(obj.name, []))
+                elif self._spacecraft(sc) is not None:
                     sats.append(sc.parts[0])
+        for n in sorted({n for n in sats if sats.count(n) > 1}):
+            self.bag.error("E108", f"Propagate moves '{n}' twice (it is named again or in a Formation)", s.span)
         for o in s.options:
             if o.name not in PROPAGATE_OPTIONS:
                 self.bag.error("E111", f"Propagate has no option '{o.name}'", o.span, did_you_mean(o.name, PROPAGATE_OPTIONS))

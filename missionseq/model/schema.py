@@ -412,6 +412,11 @@ BATCH_ESTIMATOR = TypeSpec("BatchEstimator", {
                   "ConvergentStatusFile"),
 }, category="estimation", doc="Batch least squares; `RunCovarianceAnalysis` computes its formal covariance.")
 
+FORMATION = TypeSpec("Formation", {
+    "Add": _list("Spacecraft", doc="the spacecraft a Propagate of the formation moves together"),
+    **_gui(),
+}, doc="GMAT's Formation: a named group of spacecraft for Propagate (outside solver blocks).")
+
 #: Types GMAT scripts create that the engine accepts and ignores (one warning each).
 UNMODELLED_TYPES = (
     "OpenFramesInterface", "OpenFramesView", "GroundTrackPlot", "OrbitView3D", "Enhanced3DView",
@@ -427,7 +432,7 @@ TYPES: dict[str, TypeSpec] = {
         LIBRATION_POINT, BARYCENTER, VARIABLE, ARRAY, STRING, REPORT_FILE, EPHEMERIS_FILE, XY_PLOT,
         ORBIT_VIEW, DIFFERENTIAL_CORRECTOR, IPOPT_OPTIMIZER, *_GMAT_OPTIMIZERS.values(),
         UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO, GROUND_STATION, ERROR_MODEL, TRACKING_FILE_SET,
-        BATCH_ESTIMATOR,
+        BATCH_ESTIMATOR, FORMATION,
     )
 }
 for _name in UNMODELLED_TYPES:
