@@ -10,7 +10,9 @@ Usage::
 ``application/samples``, or ``samples`` directly, or the samples folder itself). Every ``*.script``
 under it, sub-folders included, is checked in this process with :func:`missionseq.lang.checker.check`;
 ``--run`` runs each script that checks clean in a child process (``missionseq run -q``, output in a
-temporary folder) and kills it after ``--timeout`` seconds.
+temporary folder, working folder the script's) and kills it after ``--timeout`` seconds; when the
+checkout has ``application/data``, the runs get ``MISSIONSEQ_GMAT_DATA`` pointing there, so gravity
+potential files are read from GMAT's own copies.
 
 The table is written between the markers ``<!-- BEGIN GENERATED: samples -->`` and
 ``<!-- END GENERATED: samples -->`` of the output file (created if missing), so hand-written text
@@ -65,12 +67,14 @@ def check_one(path: Path) -> dict:
             "warning_codes": sorted({w.code for w in checked.warnings}), "check_s": time.perf_counter() - t0}
 
 
-def run_one(path: Path, timeout: float) -> dict:
+def run_one(path: Path, timeout: float, gmat_data: Path | None = None) -> dict:
     with tempfile.TemporaryDirectory(prefix="gmat_sample_") as out:
         cmd = [sys.executable, "-c", "import sys; from missionseq.cli import main; sys.exit(main())",
                "run", str(path), "--out", out, "-q"]
         env = dict(os.environ)
         env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+        if gmat_data is not None and "MISSIONSEQ_GMAT_DATA" not in env:
+            env["MISSIONSEQ_GMAT_DATA"] = str(gmat_data)  # GMAT's gravity files, found by name
         t0 = time.perf_counter()
         try:
             proc = subprocess.run(cmd, cwd=str(path.parent), env=env, capture_output=True, text=True,
@@ -153,6 +157,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     base = samples_dir(args.gmat)
     files = sorted(base.rglob("*.script"))
+    gmat_data = base.parent / "data" if (base.parent / "data").is_dir() else None
     if args.only:
         files = [f for f in files if args.only in f.relative_to(base).as_posix()]
     results: dict[str, dict] = {}
@@ -160,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
         name = f.relative_to(base).as_posix()
         r = check_one(f)
         if args.run and r["check"] == "ok":
-            r.update(run_one(f, args.timeout))
+            r.update(run_one(f, args.timeout, gmat_data))
             print(f"{name}: {r['check']}, {r['run']} ({r['run_s']:.1f} s) {r.get('run_error', '')}", flush=True)
         results[name] = r
     ok = sum(r["check"] == "ok" for r in results.values())

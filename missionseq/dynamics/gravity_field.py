@@ -288,11 +288,34 @@ def table_path(name: str) -> Path:
     return Path(str(resources.files("missionseq").joinpath("data", "gravity", fname)))
 
 
+#: Environment variable naming a GMAT installation's ``data`` folder (GMAT's DATA_PATH): potential
+#: files that do not exist as given are looked up by file name under its ``gravity/<body>/``.
+GMAT_DATA_ENV = "MISSIONSEQ_GMAT_DATA"
+
+
+def gmat_data_file(text: str, subdir: str) -> Path | None:
+    """GMAT's own copy of file ``text`` (matched by base name, any case) under
+    ``$MISSIONSEQ_GMAT_DATA/<subdir>/*/``, or None."""
+    root = os.environ.get(GMAT_DATA_ENV)
+    if not root:
+        return None
+    base = os.path.basename(text.replace("\\", "/")).lower()
+    folder = Path(root) / subdir
+    for cand in sorted(folder.glob("*/*")) + sorted(folder.glob("*")):
+        if cand.is_file() and cand.name.lower() == base:
+            return cand
+    return None
+
+
 def _resolve(name_or_path: str | os.PathLike[str]) -> tuple[RawCofField, str, str]:
     """Return (raw field, model name, source) for a table name, a GMAT file name, or a path."""
     text = os.fspath(name_or_path)
     key = text.upper()
     base = os.path.basename(text).lower()
+    gmat = gmat_data_file(text, "gravity") if base.endswith(".cof") and not os.path.isfile(text) else None
+    if gmat is not None:  # the file GMAT itself would read
+        raw = read_cof(gmat)
+        return raw, raw.title or gmat.name, f"GMAT .cof file {gmat}"
     if key in _TABLE_FILES or (base in POTENTIAL_FILE_TABLES and not os.path.isfile(text)):
         table = key if key in _TABLE_FILES else POTENTIAL_FILE_TABLES[base]
         raw = read_table(table_path(table).read_text(encoding="ascii"))
@@ -304,6 +327,8 @@ def _resolve(name_or_path: str | os.PathLike[str]) -> tuple[RawCofField, str, st
     raise GravityFieldError(
         f"gravity potential file {text!r} is neither a project table "
         f"({sorted(_TABLE_FILES)}, {sorted(POTENTIAL_FILE_TABLES)}) nor an existing file"
+        + ("" if os.environ.get(GMAT_DATA_ENV) else
+           f" (set {GMAT_DATA_ENV} to GMAT's data folder to read GMAT's own files)")
     )
 
 

@@ -113,3 +113,23 @@ def test_tables_reproduce_gmat_files(name, cof):
     n = TABLE_DEGREE + 1
     np.testing.assert_array_equal(g.C[2:, :], raw.C[2:n, :n])
     np.testing.assert_array_equal(g.S[2:, :], raw.S[2:n, :n])
+
+
+def test_gmat_data_folder_supplies_files_by_name(tmp_path, monkeypatch):
+    # MISSIONSEQ_GMAT_DATA = GMAT's data folder: 'Test50.cof' or '../data/gravity/mars/Test50.cof' is read
+    # from <data>/gravity/mars/, and JGM2.cof from GMAT's copy rather than the project's 30x30 table
+    folder = tmp_path / "data" / "gravity" / "mars"
+    folder.mkdir(parents=True)
+    text = ("POTFIELD  2  2  1 4.28283703710000e+13 3.39420000000000e+06 1.00000000000000e+00\n"
+            "RECOEF    2  0   -8.75919760273000e-04\n"
+            "RECOEF    2  2    1.00000000000000e-05 2.00000000000000e-05\n")
+    (folder / "Test50.cof").write_text(text)
+    (tmp_path / "data" / "gravity" / "earth").mkdir()
+    (tmp_path / "data" / "gravity" / "earth" / "JGM2.cof").write_text(text)
+    with pytest.raises(GravityFieldError, match="MISSIONSEQ_GMAT_DATA"):
+        load_gravity_field("Test50.cof", 2, 2)
+    monkeypatch.setenv("MISSIONSEQ_GMAT_DATA", str(tmp_path / "data"))
+    for name in ("Test50.cof", "../data/gravity/mars/TEST50.cof", "JGM2.cof"):
+        g = load_gravity_field(name, 2, 2)
+        assert g.mu == pytest.approx(42828.370371) and g.C[2, 0] == -8.75919760273e-04, name
+        assert g.S[2, 2] == 2.0e-05
