@@ -8,7 +8,9 @@ solutions), ``c`` (s,) nodes, and the ``order`` GMAT uses in its step-size expon
 Sources: J.H. Verner, "Explicit Runge-Kutta methods with estimates of the local truncation error",
 SIAM J. Numer. Anal. 15 (1978) 772-790 (RK89); P.J. Prince, J.R. Dormand, "High order embedded
 Runge-Kutta formulae", J. Comput. Appl. Math. 7 (1981) 67-75 (PD78, PD45); E. Hairer, S.P. Norsett,
-G. Wanner, "Solving Ordinary Differential Equations I", DOP853 (PD853). The numbers are those of
+G. Wanner, "Solving Ordinary Differential Equations I", DOP853 (PD853); E. Fehlberg, "Classical
+fifth-, sixth-, seventh-, and eighth-order Runge-Kutta formulas with stepsize control", NASA TR
+R-287 (1968) (RK56). The numbers are those of
 GMAT R2020a ``src/base/propagator/*.cpp`` and of scipy's DOP853 table (checked here against the
 order conditions in ``tests/kernels/test_tableaus.py``). GMAT's PrinceDormand853 uses only the
 5th-order error weights of DOP853 (not Hairer's combined 5th/3rd-order estimate); so do we.
@@ -309,12 +311,32 @@ def _princedormand853() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
     return a, b, e, c, 8
 
 
+def _rungekuttafehlberg56() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    """Fehlberg RK5(6) 8 stages (GMAT's RungeKutta56, class RungeKuttaFehlberg56 of GMAT R2026a
+    ``src/base/propagator/RungeKuttaFehlberg56.cpp``); propagates the 6th-order solution (GMAT
+    ``RungeKutta(8, 6)``)."""
+    s = 8
+    a = np.zeros((s, s))
+    c = np.array([0.0, 1.0 / 6.0, 4.0 / 15.0, 2.0 / 3.0, 4.0 / 5.0, 1.0, 0.0, 1.0])
+    a[1, 0] = 1.0 / 6.0
+    a[2, :2] = [4.0 / 75.0, 16.0 / 75.0]
+    a[3, :3] = [5.0 / 6.0, -8.0 / 3.0, 5.0 / 2.0]
+    a[4, :4] = [-8.0 / 5.0, 144.0 / 25.0, -4.0, 16.0 / 25.0]
+    a[5, :5] = [361.0 / 320.0, -18.0 / 5.0, 407.0 / 128.0, -11.0 / 80.0, 55.0 / 128.0]
+    a[6, :6] = [-11.0 / 640.0, 0.0, 11.0 / 256.0, -11.0 / 160.0, 11.0 / 256.0, 0.0]
+    a[7, :7] = [93.0 / 640.0, -18.0 / 5.0, 803.0 / 256.0, -11.0 / 160.0, 99.0 / 256.0, 0.0, 1.0]
+    b = np.array([7.0 / 1408.0, 0.0, 1125.0 / 2816.0, 9.0 / 32.0, 125.0 / 768.0, 0.0, 5.0 / 66.0, 5.0 / 66.0])
+    b5 = np.array([31.0 / 384.0, 0.0, 1125.0 / 2816.0, 9.0 / 32.0, 125.0 / 768.0, 5.0 / 66.0, 0.0, 0.0])
+    return a, b, b - b5, c, 6
+
+
 #: Integrator type name (GMAT spelling) -> tableau factory.
 TABLEAUS = {
     "RungeKutta89": _rungekutta89,
     "PrinceDormand78": _princedormand78,
     "PrinceDormand45": _princedormand45,
     "PrinceDormand853": _princedormand853,
+    "RungeKutta56": _rungekuttafehlberg56,
 }
 
 

@@ -878,6 +878,10 @@ class _Checker:
         ref = self._param(t)
         if ref is None:
             return
+        if ref.kind == "sc" and ref.name in ("DryMass", "Cr", "Cd", "SRPArea", "DragArea") and not ref.dep:
+            # Sat.DryMass = 3256.8 in the mission sets the spacecraft's field (read back by Sat.DryMass)
+            ref = ParamRef("field", ref.owner, "Spacecraft", ref.name)
+            self.refs[t] = ref
         ok = ref.kind in ("variable", "array", "string", "field", "hardware") or (
             ref.kind == "sc" and SPACECRAFT_PARAMETERS.get(ref.name, None) is not None
             and SPACECRAFT_PARAMETERS[ref.name].settable)

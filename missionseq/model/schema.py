@@ -29,7 +29,7 @@ SPECIAL_POINTS = ("SolarSystemBarycenter", "EarthMoonBarycenter")
 BUILTIN_COORDINATE_SYSTEMS = ("EarthMJ2000Eq", "EarthMJ2000Ec", "EarthFixed", "EarthICRF")
 
 INTEGRATOR_TYPES = (
-    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853",
+    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56",
 )
 OPTIMIZER_TYPES = ("IpoptOptimizer", "Yukon", "VF13ad", "SNOPT", "FminconOptimizer")
 

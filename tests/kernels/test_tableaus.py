@@ -6,7 +6,7 @@ from missionseq.kernels.tableaus import TABLEAUS
 
 # (name, order of the propagated solution, order of the embedded one)
 CASES = [("RungeKutta89", 9, 8), ("PrinceDormand78", 8, 7), ("PrinceDormand45", 5, 4),
-         ("PrinceDormand853", 8, 5)]
+         ("PrinceDormand853", 8, 5), ("RungeKutta56", 6, 5)]
 
 
 @pytest.mark.parametrize("name,p,q", CASES)

@@ -9,7 +9,7 @@ from missionseq.propagation import (AccuracyError, ForceModelSpec, ImpactError, 
 MU = 398600.4415
 R0 = np.array([7000.0, 1000.0, 200.0])
 V0 = np.array([-1.0, 7.2, 1.1])
-TYPES = ["RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853"]
+TYPES = ["RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56"]
 
 
 def prop(typ="RungeKutta89", **kw):
