@@ -12,7 +12,8 @@ under it, sub-folders included, is checked in this process with :func:`missionse
 ``--run`` runs each script that checks clean in a child process (``missionseq run -q``, output in a
 temporary folder, working folder the script's) and kills it after ``--timeout`` seconds; when the
 checkout has ``application/data``, the runs get ``MISSIONSEQ_GMAT_DATA`` pointing there, so gravity
-potential files are read from GMAT's own copies.
+potential files are read from GMAT's own copies; ``application/userfunctions/gmat`` becomes
+``MISSIONSEQ_GMAT_FUNCTION_PATH`` (where GMAT functions are looked up) for checks and runs.
 
 The table is written between the markers ``<!-- BEGIN GENERATED: samples -->`` and
 ``<!-- END GENERATED: samples -->`` of the output file (created if missing), so hand-written text
@@ -158,6 +159,9 @@ def main(argv: list[str] | None = None) -> int:
     base = samples_dir(args.gmat)
     files = sorted(base.rglob("*.script"))
     gmat_data = base.parent / "data" if (base.parent / "data").is_dir() else None
+    functions = base.parent / "userfunctions" / "gmat"
+    if functions.is_dir() and "MISSIONSEQ_GMAT_FUNCTION_PATH" not in os.environ:
+        os.environ["MISSIONSEQ_GMAT_FUNCTION_PATH"] = str(functions)  # GMAT's GMAT_FUNCTION_PATH
     if args.only:
         files = [f for f in files if args.only in f.relative_to(base).as_posix()]
     results: dict[str, dict] = {}

@@ -191,7 +191,7 @@ class Executor:
         seed = self.checked.calls.get(s, "")
         if seed.startswith("setseed:"):  # SetSeed(n)
             self.compiler.random.set_seed(float(seed.split(":", 1)[1]))
-        return None  # plot-only commands (the checker rejected all others)
+        return None  # plot-only commands and Global (the checker rejected all others)
 
     # ---------------------------------------------------------------- control flow
     def _if(self, s: A.IfBlock) -> None:

@@ -76,7 +76,7 @@ def canonical_function(name: str) -> str | None:
 #: Math constants usable as bare names.
 CONSTANTS = {"pi"}
 
-PLOT_ONLY_COMMANDS = ("PenUp", "PenDown", "MarkPoint", "ClearPlot", "UpdateDynamicData", "Global", "Write",
+PLOT_ONLY_COMMANDS = ("PenUp", "PenDown", "MarkPoint", "ClearPlot", "UpdateDynamicData", "Write",
                       "CommandEcho")
 
 VARY_OPTIONS = ("Perturbation", "Lower", "Upper", "MaxStep", "AdditiveScaleFactor", "MultiplicativeScaleFactor")
@@ -591,6 +591,8 @@ class _Checker:
                 pass
             case A.RunCovarianceAnalysis():
                 estimation_check.check_estimator(self, s, self._checked_estimators)
+            case A.OtherCommand() if s.keyword == "Global":
+                pass  # names the objects GMAT functions may use (missionseq.lang.functions); nothing to run
             case A.OtherCommand() if s.keyword == "CallFunction" and _SET_SEED.match(s.text):
                 self.calls[s] = "setseed:" + _SET_SEED.match(s.text).group(1)
             case A.OtherCommand() if s.keyword == "CallFunction" and re.match(r"\s*SetSeed\s*\(", s.text):
@@ -983,5 +985,9 @@ _COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "
 
 
 def check(script: A.Script) -> CheckedScript:
-    """Check a parsed script; raise :class:`ScriptError` listing every problem found."""
-    return _Checker(script).run()
+    """Check a parsed script; raise :class:`ScriptError` listing every problem found.
+
+    Calls of GMAT functions are expanded first (:mod:`missionseq.lang.functions`)."""
+    from missionseq.lang.functions import expand_functions
+
+    return _Checker(expand_functions(script)).run()

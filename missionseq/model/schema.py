@@ -417,6 +417,10 @@ FORMATION = TypeSpec("Formation", {
     **_gui(),
 }, doc="GMAT's Formation: a named group of spacecraft for Propagate (outside solver blocks).")
 
+GMAT_FUNCTION = TypeSpec("GmatFunction", {
+    "FunctionPath": _str("", doc="the .gmf file (or its folder), relative to the script"),
+}, doc="A GMAT function (a .gmf file); its calls are expanded in place (see GMAT functions).")
+
 #: Types GMAT scripts create that the engine accepts and ignores (one warning each).
 UNMODELLED_TYPES = (
     "OpenFramesInterface", "OpenFramesView", "GroundTrackPlot", "OrbitView3D", "Enhanced3DView",
@@ -432,7 +436,7 @@ TYPES: dict[str, TypeSpec] = {
         LIBRATION_POINT, BARYCENTER, VARIABLE, ARRAY, STRING, REPORT_FILE, EPHEMERIS_FILE, XY_PLOT,
         ORBIT_VIEW, DIFFERENTIAL_CORRECTOR, IPOPT_OPTIMIZER, *_GMAT_OPTIMIZERS.values(),
         UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO, GROUND_STATION, ERROR_MODEL, TRACKING_FILE_SET,
-        BATCH_ESTIMATOR, FORMATION,
+        BATCH_ESTIMATOR, FORMATION, GMAT_FUNCTION,
     )
 }
 for _name in UNMODELLED_TYPES:
