@@ -246,7 +246,14 @@ class Executor:
     def _solver_block(self, s: A.SolverBlock) -> None:
         from missionseq.interp.solver_glue import run_solver_block
 
+        self.world.fields[(s.solver, "SolverState")] = 4.0  # GMAT's RUN while the block runs
+        n = len(self.ctx.solver_results)
         run_solver_block(self, s)
+        if len(self.ctx.solver_results) > n:  # GMAT's status of the finished solve (1 converged, < 0 not)
+            entry = self.ctx.solver_results[-1]
+            code = 1.0 if entry.get("converged") else {"not_solved": 4.0, "max_iterations": -1.0,
+                                                       "ipopt_infeasible_problem_detected": -4.0}.get(entry["status"], -9.0)
+            self.world.fields[(s.solver, "SolverState")] = code
 
     def _run_covariance(self, s: A.RunCovarianceAnalysis) -> None:
         from missionseq.interp.od_glue import run_covariance_analysis

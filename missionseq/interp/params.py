@@ -16,6 +16,10 @@ from missionseq.lang.diagnostics import RunError
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
 
 SECONDS_PER_DAY = 86400.0
+#: GMAT's Gmat::SolverStatus codes (utildefs.hpp) and texts (GmatGlobal::GetSolverStatusString)
+SOLVER_UNUSED = -10.0
+SOLVER_STATUS_TEXT = {1.0: "Converged", 4.0: "Running", -1.0: "ExceededIterations", -4.0: "NoFeasibleSolution",
+                      -9.0: "FailedToConverge", SOLVER_UNUSED: "Unused"}
 _CART = {"X": 0, "Y": 1, "Z": 2, "VX": 3, "VY": 4, "VZ": 5}
 
 
@@ -62,6 +66,9 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         return world.arrays[ref.owner]
     if k == "string":
         return world.strings[ref.owner]
+    if k == "solver":  # GMAT's SolverState (a code) and SolverStatus (its text), GmatGlobal.cpp
+        code = float(world.fields.get((ref.owner, "SolverState"), SOLVER_UNUSED))
+        return code if ref.name == "SolverState" else SOLVER_STATUS_TEXT.get(code, "Unused")
     if k == "field":
         if ref.owner in world.spacecraft:
             sc = world.spacecraft[ref.owner]

@@ -908,6 +908,8 @@ class _Checker:
                 return None
         elif t == "Spacecraft":
             ref = self._sc_param(obj, parts, spans, n)
+        elif t in S.SOLVER_TYPES and len(parts) == 2 and parts[1] in ("SolverStatus", "SolverState"):
+            ref = ParamRef("solver", obj.name, t, parts[1])  # GMAT's status of the solver's latest use
         elif t == "ImpulsiveBurn" and len(parts) == 2 and parts[1] in BURN_PARAMETERS:
             ref = ParamRef("field", obj.name, t, parts[1])
         elif t in S.TYPES and len(parts) == 2 and parts[1] in S.TYPES[t].fields:

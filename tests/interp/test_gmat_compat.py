@@ -206,3 +206,51 @@ BeginMissionSequence
     with pytest.raises(ScriptError) as e:
         check(parse_text(HEAD + "Sat.AtmosDensityScaleFactor = 1.5\nBeginMissionSequence\n", "w.mission"))
     assert e.value.diagnostics[0].code == "E105" and e.value.diagnostics[0].span.line == 12
+
+
+def test_solver_status_and_state_follow_gmats_codes(tmp_path):
+    # GMAT (GmatGlobal.cpp, utildefs.hpp): before use "Unused"/-10, converged "Converged"/1,
+    # out of iterations "ExceededIterations"/-1
+    text = HEAD + """Create ImpulsiveBurn B
+Create Propagator P
+Create DifferentialCorrector DC DC2
+DC2.MaximumIterations = 1
+Create String s0 s1 s2
+Create Variable c0 c1 c2
+BeginMissionSequence
+s0 = DC.SolverStatus
+c0 = DC.SolverState
+Target DC
+Vary DC(B.Element1 = 0.1)
+Maneuver B(Sat)
+Propagate P(Sat) {Sat.Apoapsis}
+Achieve DC(Sat.RMAG = 9000, {Tolerance = 1e-6})
+EndTarget
+s1 = DC.SolverStatus
+c1 = DC.SolverState
+Target DC2
+Vary DC2(B.Element1 = 0.1)
+Maneuver B(Sat)
+Propagate P(Sat) {Sat.Apoapsis}
+Achieve DC2(Sat.RMAG = 20000, {Tolerance = 1e-9})
+EndTarget
+s2 = DC2.SolverStatus
+c2 = DC2.SolverState
+"""
+    v = run(text, tmp_path)["variables"]
+    assert (v["s0"], v["c0"]) == ("Unused", -10.0)
+    assert (v["s1"], v["c1"]) == ("Converged", 1.0)
+    assert (v["s2"], v["c2"]) == ("ExceededIterations", -1.0)
+
+
+def test_spacecraft_mass_and_area_fields_are_settable_in_the_mission(tmp_path):
+    text = HEAD + """Create Variable m0 m1 cr
+BeginMissionSequence
+m0 = Sat.TotalMass
+Sat.DryMass = 3256.8
+Sat.Cr = 1.4
+m1 = Sat.TotalMass
+cr = Sat.Cr
+"""
+    v = run(text, tmp_path)["variables"]
+    assert (v["m0"], v["m1"], v["cr"]) == (850.0, 3256.8, 1.4)  # GMAT's default DryMass 850 kg, no tanks
