@@ -202,9 +202,28 @@ class OutputManager:
                                            degree=int(v["InterpolationOrder"])))
             if not segments:
                 continue
+            if str(v["FileFormat"]) == "STK-TimePosVel":
+                self._write_stk(ef, v, cs, origin, axes, s)
+                continue
             write_oem(self._path(ef, f"{ef}.oem"), object_name=str(v["Spacecraft"]), object_id=str(v["Spacecraft"]),
                       center_name=gmat_center_name(origin), ref_frame=gmat_ref_frame(axes, origin),
                       time_system=scale if scale != "A1" else "TAI", segments=segments)
+
+    def _write_stk(self, ef: str, v: dict, cs: str, origin: str, axes: str, s) -> None:
+        from missionseq.io.stk import stk_coordinate_system, write_stk_ephemeris
+        from missionseq.time import from_tdb
+
+        segs = [(np.array(t), np.array(rows)) for t, rows in s.segments if len(t) >= 2]
+        t0 = segs[0][0][0]
+        tai0 = from_tdb(t0, "TAIModJulian")
+        seconds = [(np.array([from_tdb(x, "TAIModJulian") for x in t]) - tai0) * 86400.0 for t, _ in segs]
+        states = [np.atleast_2d(self.frames.from_internal(rows, t, cs)) for t, rows in segs]
+        unit = str(v.get("DistanceUnit") or "Kilometers")
+        write_stk_ephemeris(self._path(ef, f"{ef}.e"), scenario_epoch=from_tdb(t0, "UTCGregorian"),
+                            seconds=seconds, states=states, central_body=origin,
+                            coordinate_system=stk_coordinate_system(axes, origin),
+                            interpolation="Hermite" if str(v["Interpolator"]).lower().startswith("hermite")
+                            else "Lagrange", order=int(v["InterpolationOrder"]), distance_unit=unit)
 
     def _draw_plots(self) -> None:
         if not self._xy and not self._orbit:

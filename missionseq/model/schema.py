@@ -294,12 +294,14 @@ REPORT_FILE = TypeSpec("ReportFile", {
 }, category="subscriber")
 EPHEMERIS_FILE = TypeSpec("EphemerisFile", {
     "Spacecraft": _ref("Spacecraft"), "Filename": _str(""),
-    "FileFormat": _enum("CCSDS-OEM", "CCSDS-OEM"),
+    "FileFormat": _enum("CCSDS-OEM", "CCSDS-OEM", "STK-TimePosVel",
+                        doc="STK-TimePosVel writes GMAT's STK .e file (io/stk.py)"),
     "EpochFormat": _enum("UTCGregorian", *EPOCH_FORMATS), "InitialEpoch": ANY, "FinalEpoch": ANY,
     "StepSize": ANY, "Interpolator": _enum("Lagrange", "Lagrange", "Hermite"),
     "InterpolationOrder": _int(7, lo=1, hi=15), "StateType": _enum("Cartesian", "Cartesian"),
     "CoordinateSystem": _CS_REF, "WriteEphemeris": _bool(True), "OutputFormat": ANY,
-    "IncludeEventBoundaries": ANY, "DistanceUnit": ANY, **_gui(),
+    "IncludeEventBoundaries": ANY, "DistanceUnit": _enum("Kilometers", "Kilometers", "Meters",
+                                                          doc="of STK-TimePosVel files"), **_gui(),
 }, category="subscriber")
 XY_PLOT = TypeSpec("XYPlot", {"XVariable": ANY, "YVariables": _list(default=()), **_gui()}, category="subscriber")
 ORBIT_VIEW = TypeSpec("OrbitView", {

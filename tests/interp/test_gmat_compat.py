@@ -254,3 +254,28 @@ cr = Sat.Cr
 """
     v = run(text, tmp_path)["variables"]
     assert (v["m0"], v["m1"], v["cr"]) == (850.0, 3256.8, 1.4)  # GMAT's default DryMass 850 kg, no tanks
+
+
+@pytest.mark.parametrize("unit,scale", [("Kilometers", 1.0), ("Meters", 1000.0)])
+def test_stk_ephemeris_output(tmp_path, unit, scale):
+    # GMAT's STK-TimePosVel layout (EphemWriterSTK.cpp / STKEphemerisFile.cpp): header keywords,
+    # seconds from ScenarioEpoch (UTC of the first point), states in DistanceUnit
+    text = HEAD + f"""Create Propagator P
+Create EphemerisFile E
+E.Spacecraft = Sat
+E.FileFormat = STK-TimePosVel
+E.DistanceUnit = {unit}
+BeginMissionSequence
+Propagate P(Sat) {{Sat.ElapsedSecs = 600}}
+"""
+    result = run(text, tmp_path)
+    lines = (tmp_path / "E.e").read_text().splitlines()
+    assert lines[0] == "stk.v.10.0" and "BEGIN Ephemeris" in lines and lines[-1] == "END Ephemeris"
+    head = dict(ln.split(None, 1) for ln in lines[3:10])
+    assert head["ScenarioEpoch"].strip() == "01 Jan 2020 00:00:00.000"
+    assert (head["CentralBody"].strip(), head["CoordinateSystem"].strip()) == ("Earth", "J2000")
+    assert head["DistanceUnit"].strip() == unit
+    rows = np.array([[float(x) for x in ln.split()] for ln in lines[lines.index("EphemerisTimePosVel") + 2:-2]])
+    assert int(head["NumberOfEphemerisPoints"]) == len(rows) and rows[0, 0] == 0.0
+    assert rows[-1, 0] == pytest.approx(600.0, abs=1e-5)  # TDB steps seen as UTC seconds
+    assert np.allclose(rows[-1, 1:] / scale, result["spacecraft"]["Sat"]["state"], rtol=0, atol=1e-9)
