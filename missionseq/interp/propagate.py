@@ -106,7 +106,9 @@ class PropagationService:
     def _gravity(self, fm_name: str, body: str):
         """The spherical-harmonic field GMAT would use for ``body``; degree 0 or 1 is a point mass (None).
 
-        GMAT's defaults: 4x4 from JGM-2 for Earth, LP165P for Luna (``PotentialFile``)."""
+        GMAT's defaults (Interpreter::SetForceModelProperty): 4x4 from JGM-2 for Earth, LP165P for
+        Luna, MGNP180U for Venus, Mars50c for Mars (the last two read from GMAT's data folder,
+        ``MISSIONSEQ_GMAT_DATA``)."""
         from missionseq.dynamics.gravity_field import GravityFieldError, load_gravity_field
 
         res = self.ex.res
@@ -116,7 +118,7 @@ class PropagationService:
         if deg < 2:
             return None
         key = f"GravityField.{body}.PotentialFile"
-        default = {"Earth": "JGM2.cof", "Luna": "LP165P.cof"}.get(body)
+        default = {"Earth": "JGM2.cof", "Luna": "LP165P.cof", "Venus": "MGNP180U.cof", "Mars": "Mars50c.cof"}.get(body)
         potential = str(fv[key]) if key in res.spans.get(fm_name, {}) else default
         if potential is None:
             raise RunError("R304", f"{fm_name}: no gravity field is known for {body}; set {key}",

@@ -252,7 +252,9 @@ FORCE_MODEL = TypeSpec("ForceModel", {
     "GravityField": _GRAVITY_FIELD,
     "SRP": {"Flux": _real(1367.0, lo=0.0, doc="W/m^2 at 1 AU"), "Nominal_Sun": _real(149597870.691, lo=0.0),
             "SRPModel": _enum("Spherical", "Spherical"), "Flux_Pressure": _real(4.55982118135874e-06)},
-    "Drag": {"AtmosphereModel": ANY, "F107": ANY, "F107A": ANY, "MagneticIndex": ANY,
+    "Drag": {"AtmosphereModel": _enum("None", "None", doc="drag is not modelled: a GMAT atmosphere model "
+                                                           "(MSISE90, JacchiaRoberts, ...) is refused, not dropped"),
+             "F107": ANY, "F107A": ANY, "MagneticIndex": ANY,
              **_unmodelled("CSSISpaceWeatherFile", "DensityModel", "DragModel", "HistoricWeatherSource",
                            "InputFile", "PredictedWeatherSource", "SchattenErrorModel", "SchattenFile",
                            "SchattenTimingModel")},

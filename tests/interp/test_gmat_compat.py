@@ -279,3 +279,15 @@ Propagate P(Sat) {{Sat.ElapsedSecs = 600}}
     assert int(head["NumberOfEphemerisPoints"]) == len(rows) and rows[0, 0] == 0.0
     assert rows[-1, 0] == pytest.approx(600.0, abs=1e-5)  # TDB steps seen as UTC seconds
     assert np.allclose(rows[-1, 1:] / scale, result["spacecraft"]["Sat"]["state"], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("model", ["MSISE90", "JacchiaRoberts", "Exponential"])
+def test_a_gmat_atmosphere_model_is_refused_not_silently_dropped(model):
+    # GMAT turns drag on with FM.Drag.AtmosphereModel; missionseq does not model drag
+    from missionseq.lang.diagnostics import ScriptError
+
+    with pytest.raises(ScriptError) as e:
+        check(parse_text(f"Create ForceModel FM;\nFM.Drag.AtmosphereModel = {model};\nBeginMissionSequence;\n",
+                         "drag.mission"))
+    d = e.value.diagnostics[0]
+    assert d.code == "E104" and d.span.line == 2 and model in d.message
