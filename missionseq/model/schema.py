@@ -238,14 +238,15 @@ FINITE_BURN = TypeSpec("FiniteBurn", {
 
 _GRAVITY_FIELD = {
     "Degree": _int(4, lo=0, hi=360), "Order": _int(4, lo=0, hi=360),
-    "PotentialFile": _str("JGM2.cof"), "StmLimit": _int(100, lo=0), "TideModel": _enum("None", "None", "Solid", "SolidAndPole"),
+    "PotentialFile": _str("JGM2.cof"), "StmLimit": _int(100, lo=0), "TideModel": _enum("None", "None", doc="tides are not modelled: Solid and SolidAndPole are refused"),
 }
 FORCE_MODEL = TypeSpec("ForceModel", {
     "CentralBody": _ref(default="Earth", builtins=CELESTIAL_BODIES),
     "PrimaryBodies": _list(builtins=CELESTIAL_BODIES, default=None),
     "PointMasses": _list(builtins=CELESTIAL_BODIES, default=None),
     "Drag": _enum("None", "None"), "SRP": FieldSpec("bool", False),
-    "RelativisticCorrection": FieldSpec("bool", False),
+    "RelativisticCorrection": _enum("Off", "Off", "off", "OFF", "false", "False", "FALSE",
+                                    doc="not modelled: On is refused, not dropped"),
     "ErrorControl": _enum("RSSStep", "RSSStep", "RSSState", "LargestStep", "LargestState", "None"),
     "UserDefined": ANY,
 }, nested={

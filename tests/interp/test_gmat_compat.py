@@ -291,3 +291,14 @@ def test_a_gmat_atmosphere_model_is_refused_not_silently_dropped(model):
                          "drag.mission"))
     d = e.value.diagnostics[0]
     assert d.code == "E104" and d.span.line == 2 and model in d.message
+
+
+@pytest.mark.parametrize("line", ["FM.RelativisticCorrection = On", "FM.GravityField.Earth.TideModel = 'Solid'"])
+def test_unmodelled_force_terms_are_refused(line):
+    from missionseq.lang.diagnostics import ScriptError
+
+    assert check(parse_text("Create ForceModel FM;\nFM.RelativisticCorrection = Off;\n"
+                            "FM.GravityField.Earth.TideModel = 'None';\nBeginMissionSequence;\n", "ok.mission"))
+    with pytest.raises(ScriptError) as e:
+        check(parse_text(f"Create ForceModel FM;\n{line};\nBeginMissionSequence;\n", "f.mission"))
+    assert e.value.diagnostics[0].code == "E104" and e.value.diagnostics[0].span.line == 2
