@@ -28,6 +28,7 @@ from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
 MAX_EVENT_SPAN_S = 3650.0 * SECONDS_PER_DAY
 #: Ephemeris tables are built around the epochs in use, this far either side (extended on need).
 TABLE_MARGIN_S = 400.0 * SECONDS_PER_DAY
+MAX_CACHED_TABLES = 3
 ANGLE_PARAMS = ("TA", "MA", "EA", "RAAN", "AOP", "INC")
 
 
@@ -44,7 +45,9 @@ class PropagationService:
     def __init__(self, ex) -> None:
         self.ex = ex
         self._setups: dict[str, _PropSetup] = {}
-        self._propagators: dict[str, tuple[tuple[float, float], object]] = {}
+        #: per propagator the latest few (span, Propagator) built: a mission that propagates both ways
+        #: (BackProp) keeps a table for each direction instead of rebuilding it at every flip
+        self._propagators: dict[str, list[tuple[tuple[float, float], object]]] = {}
 
     # ---------------------------------------------------------------- specs
     def setup(self, prop_name: str) -> _PropSetup:
@@ -132,9 +135,8 @@ class PropagationService:
         from missionseq.propagation.propagator import Propagator
 
         setup = self.setup(prop_name)
-        cached = self._propagators.get(prop_name)
-        if cached is not None:
-            (lo, hi), p = cached
+        cached = self._propagators.get(prop_name, [])
+        for (lo, hi), p in cached:
             if not setup.has_table or (lo <= t_lo and t_hi <= hi):
                 return p
         if setup.has_table:
@@ -145,7 +147,7 @@ class PropagationService:
         else:
             span = (-np.inf, np.inf)
             p = Propagator(setup.spec)
-        self._propagators[prop_name] = (span, p)
+        self._propagators[prop_name] = [(span, p)] + cached[:MAX_CACHED_TABLES - 1]
         return p
 
     # ---------------------------------------------------------------- Propagate
