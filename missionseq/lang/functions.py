@@ -112,7 +112,11 @@ class _Expander:
             self.bag.error("E112", f"GMAT function '{name}': no file {name}.gmf beside the script, at its "
                                    f"FunctionPath or in ${FUNCTION_PATH_ENV}", span)
             return None
-        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+        try:
+            lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+        except OSError as exc:
+            self.bag.error("E112", f"GMAT function '{name}': cannot read {path}: {exc.strerror or exc}", span)
+            return None
         header = None
         for i, ln in enumerate(lines):
             code = ln.split("%", 1)[0].strip()
