@@ -128,10 +128,12 @@ def initial_world(res: Resources, frames) -> World:
     for name in _spacecraft_order(res):
         v = res.values[name]
         fmt = str(v["DateFormat"])
-        epoch_value = v["Epoch"]
+        epoch_value, epoch_fmt = v["Epoch"], fmt
+        if "Epoch" not in res.spans.get(name, {}):  # GMAT's default epoch is 21545 TAIModJulian,
+            epoch_value, epoch_fmt = 21545.0, "TAIModJulian"  # whatever DateFormat the script chose
         try:
-            epoch = to_tdb(epoch_value if isinstance(epoch_value, str) and fmt.endswith("Gregorian")
-                           else float(epoch_value), fmt)
+            epoch = to_tdb(epoch_value if isinstance(epoch_value, str) and epoch_fmt.endswith("Gregorian")
+                           else float(epoch_value), epoch_fmt)
         except (ValueError, TypeError) as exc:
             problems.append(Diagnostic("E104", f"{name}.Epoch: {exc}", res.span(name, "Epoch")))
             continue

@@ -302,3 +302,15 @@ def test_unmodelled_force_terms_are_refused(line):
     with pytest.raises(ScriptError) as e:
         check(parse_text(f"Create ForceModel FM;\n{line};\nBeginMissionSequence;\n", "f.mission"))
     assert e.value.diagnostics[0].code == "E104" and e.value.diagnostics[0].span.line == 2
+
+
+def test_a_dateformat_without_an_epoch_keeps_gmats_default_epoch(tmp_path):
+    # GMAT's default epoch is 21545 TAIModJulian = 01 Jan 2000 11:59:28.000 UTC, also after
+    # Sat.DateFormat = UTCGregorian (GMAT's Ex_LCROSSTrajectory does this)
+    text = """Create Spacecraft Sat
+Sat.DateFormat = UTCGregorian
+Create String e
+BeginMissionSequence
+e = Sat.Epoch
+"""
+    assert run(text, tmp_path)["variables"]["e"] == "01 Jan 2000 11:59:28.000"
