@@ -191,6 +191,10 @@ class Executor:
         seed = self.checked.calls.get(s, "")
         if seed.startswith("setseed:"):  # SetSeed(n)
             self.compiler.random.set_seed(float(seed.split(":", 1)[1]))
+        elif seed.startswith("getephem:"):  # [e0, x0, e1, x1] = GetEphemStates(...)
+            from missionseq.interp.ephem_states import get_ephem_states
+
+            get_ephem_states(self, s, *seed.split(":", 1)[1].split("|"))
         return None  # plot-only commands and Global (the checker rejected all others)
 
     # ---------------------------------------------------------------- control flow

@@ -595,6 +595,8 @@ class _Checker:
                 pass  # names the objects GMAT functions may use (missionseq.lang.functions); nothing to run
             case A.OtherCommand() if s.keyword == "CallFunction" and _SET_SEED.match(s.text):
                 self.calls[s] = "setseed:" + _SET_SEED.match(s.text).group(1)
+            case A.OtherCommand() if s.keyword == "CallFunction" and _GET_EPHEM.match(s.text):
+                self._get_ephem_states(s, _GET_EPHEM.match(s.text))
             case A.OtherCommand() if s.keyword == "CallFunction" and re.match(r"\s*SetSeed\s*\(", s.text):
                 self.bag.error("E112", "SetSeed takes one whole number, e.g. SetSeed(1)", s.span)
             case A.OtherCommand():
@@ -838,6 +840,45 @@ class _Checker:
                                    f"{src}: {', '.join(self.attached.get(src, [])) or 'none'})", s.span)
         self.calls[s] = "spacecraft_copy"
 
+    def _get_ephem_states(self, s: A.OtherCommand, m) -> None:
+        """``[e0, x0, e1, x1] = GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', EarthMJ2000Eq)``:
+        the first and last epoch and state of the OEM file named by ``Sat.EphemerisName``."""
+        outs = [o for o in re.split(r"[\s,]+", m.group(1)) if o]
+        kind, sat, fmt, cs = m.group(2), m.group(3), m.group(4), m.group(5)
+        if kind != "CCSDS-OEM":
+            self.bag.error("E114", f"GetEphemStates reads only 'CCSDS-OEM' files here, not '{kind}'", s.span)
+            return
+        if fmt not in S.EPOCH_FORMATS:
+            self.bag.error("E104", f"GetEphemStates: '{fmt}' is not an epoch format", s.span,
+                           did_you_mean(fmt, S.EPOCH_FORMATS))
+            return
+        obj = self.objects.get(sat)
+        if obj is None or obj.type_name != "Spacecraft":
+            self.bag.error("E108", f"GetEphemStates needs a Spacecraft, not '{sat}'", s.span)
+            return
+        cobj = self.objects.get(cs)
+        if cobj is None or cobj.type_name != "CoordinateSystem":
+            self.bag.error("E108", f"GetEphemStates needs a coordinate system, not '{cs}'", s.span)
+            return
+        path = next((st.value.value for st in self.script.resources if isinstance(st, A.FieldAssign)
+                     and st.target.parts == (sat, "EphemerisName") and isinstance(st.value, A.String)), None)
+        if path is None:
+            self.bag.error("E104", f"GetEphemStates: {sat}.EphemerisName (the OEM file) is not set", s.span)
+            return
+        want = ("String" if fmt.endswith("Gregorian") else "Variable", "Array", "String" if fmt.endswith("Gregorian")
+                else "Variable", "Array")
+        if len(outs) != 4:
+            self.bag.error("E112", f"GetEphemStates returns 4 outputs (epoch, state, epoch, state), not {len(outs)}",
+                           s.span)
+            return
+        for o, t in zip(outs, want):
+            oo = self.objects.get(o)
+            if oo is None or oo.type_name != t or (t == "Array" and self._array_shape(oo) != (6, 1)):
+                self.bag.error("E108", f"GetEphemStates: output '{o}' must be a {t}{' [6,1]' if t == 'Array' else ''}",
+                               s.span)
+                return
+        self.calls[s] = "getephem:" + "|".join([path, fmt, cs, *outs])
+
     def _gui_field(self, t) -> str | None:
         """``Sat.OrbitColor = Red`` in the mission sequence: the field's name if it is GUI-only."""
         obj = self.objects.get(t.parts[0]) if isinstance(t, A.Name) and len(t.parts) == 2 else None
@@ -978,6 +1019,9 @@ class _Checker:
         return None
 
 
+#: GMAT's built-in GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', CS) with four outputs
+_GET_EPHEM = re.compile(r"\s*\[([^\]]*)\]\s*=\s*GetEphemStates\s*\(\s*'([\w-]+)'\s*,\s*(\w+)\s*,\s*'(\w+)'"
+                        r"\s*,\s*(\w+)\s*\)\s*;?\s*$")
 #: ``SetSeed(1)``: GMAT's built-in function that seeds rand() and randn(); a whole number.
 _SET_SEED = re.compile(r"\s*SetSeed\s*\(\s*(\d+(?:\.0*)?)\s*\)\s*;?\s*$")
 

@@ -114,7 +114,7 @@ _ATTITUDE_FIELDS = (
     "BodyConstraintVectorY", "BodyConstraintVectorZ", "AttitudeReferenceBody", "AttitudeConstraintType",
     "SpinRate", "SpinAxis", "InitialPrecessionAngle", "InitialSpinAngle", "NutationReferenceVector",
     "PrecessionRate", "NutationAngle", "AttitudeSpiceKernelName", "SCClockSpiceKernelName",
-    "FrameSpiceKernelName", "OrbitSpiceKernelName", "EphemerisName", "ModelType", "AttitudeFileName",
+    "FrameSpiceKernelName", "OrbitSpiceKernelName", "ModelType", "AttitudeFileName",
     "BodySpinAxisX", "BodySpinAxisY", "BodySpinAxisZ", "NutationReferenceVectorX", "NutationReferenceVectorY",
     "NutationReferenceVectorZ",
 )
@@ -165,6 +165,7 @@ SPACECRAFT = TypeSpec(
         "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
                                   doc="opt-in repair of a non-PSD OrbitErrorCovariance (extension)"),
         "Id": _str("SatId"), "NAIFId": _int(), "NAIFIdReferenceFrame": _int(),
+        "EphemerisName": _str("", doc="the CCSDS OEM file GetEphemStates reads (not used to propagate)"),
         "AtmosDensityScaleFactor": _real(1.0, lo=1.0, hi=1.0,
                                          doc="GMAT's drag density scale factor: only its default 1 (no scaling)"),
         "Attitude": ANY,

@@ -102,3 +102,68 @@ def test_wrong_calls_are_positioned_errors(line, code):
     with pytest.raises(ScriptError) as e:
         check(parse_text(f"Create Variable x\nCreate String s\nBeginMissionSequence\n{line}\n", "bad.mission"))
     assert e.value.diagnostics[0].code == code and e.value.diagnostics[0].span.line == 4
+
+
+OEM = """CCSDS_OEM_VERS = 1.0
+CREATION_DATE  = 2026-02-27T13:18:38
+ORIGINATOR     = GMAT USER
+META_START
+OBJECT_NAME          = Sat
+OBJECT_ID            = SatId
+CENTER_NAME          = Earth
+REF_FRAME            = EME2000
+TIME_SYSTEM          = UTC
+START_TIME           = 2015-04-28T00:00:00.000
+STOP_TIME            = 2015-04-30T00:00:00.000
+META_STOP
+
+2015-04-28T00:00:00.000   1.173563755000000e+03  -7.719814299999999e+01  -6.842178628000000e+03   4.353342486000003e+00  -6.135460188000003e+00   7.921165923000023e-01
+2015-04-30T00:00:00.000   2.818026062406464e+03  -2.328848785603303e+03  -5.914383058728857e+03   3.609161987456618e+00  -5.419093360712725e+00   3.833536629662883e+00
+"""
+
+
+def _ephem_script(fmt, outs="e0 x0 e1 x1", kind="CCSDS-OEM"):
+    epoch_type = "String" if fmt.endswith("Gregorian") else "Variable"
+    return f"""Create Spacecraft Sat
+Sat.EphemerisName = 'demo.oem'
+Create {epoch_type} e0 e1
+Create Array x0[6,1] x1[6,1]
+BeginMissionSequence
+[{', '.join(outs.split())}] = GetEphemStates('{kind}', Sat, '{fmt}', EarthMJ2000Eq)
+"""
+
+
+def test_get_ephem_states_returns_the_first_and_last_oem_lines(tmp_path):
+    from missionseq.lang.parser import parse_file
+
+    (tmp_path / "demo.oem").write_text(OEM)
+    for fmt in ("UTCGregorian", "UTCModJulian"):
+        p = tmp_path / f"{fmt}.script"
+        p.write_text(_ephem_script(fmt))
+        v = run_checked(check(parse_file(p)), tmp_path / fmt, quiet=True, progress=False)["variables"]
+        if fmt == "UTCGregorian":
+            assert (v["e0"], v["e1"]) == ("28 Apr 2015 00:00:00.000", "30 Apr 2015 00:00:00.000")
+        else:  # GMAT ModJulian = MJD - 29999.5; 2015-04-28 is MJD 57140
+            assert v["e0"] == pytest.approx(57140.0 - 29999.5, abs=1e-9)
+            assert v["e1"] == pytest.approx(57142.0 - 29999.5, abs=1e-9)
+        assert np.allclose(np.ravel(v["x0"]), [1173.563755, -77.19814299999999, -6842.178628, 4.353342486000003,
+                                               -6.135460188000003, 0.7921165923000023], rtol=0, atol=1e-9)
+        assert np.ravel(v["x1"])[0] == pytest.approx(2818.026062406464, abs=1e-9)
+
+
+def test_get_ephem_states_problems_are_positioned_errors(tmp_path):
+    from missionseq.lang.parser import parse_file
+
+    for text, code in ((_ephem_script("UTCGregorian", kind="SPK"), "E114"),
+                       (_ephem_script("UTCGregorian", outs="e0 x0 e1"), "E112"),
+                       (_ephem_script("UTCGregorian", outs="x0 e0 e1 x1"), "E108")):
+        p = tmp_path / "bad.script"
+        p.write_text(text)
+        with pytest.raises(ScriptError) as e:
+            check(parse_file(p))
+        assert e.value.diagnostics[0].code == code and e.value.diagnostics[0].span.line == 6
+    p = tmp_path / "missing.script"
+    p.write_text(_ephem_script("UTCGregorian"))
+    with pytest.raises(RunError) as e:
+        run_checked(check(parse_file(p)), tmp_path / "m", quiet=True, progress=False)
+    assert e.value.code == "R111" and e.value.span.line == 6
