@@ -35,7 +35,7 @@ class Mission:
         keep or discard the ``Analyze`` samples stored in ``out`` (a folder holding them is refused
         with :class:`~missionseq.io.folder.StoredSamples` otherwise).
         """
-        from missionseq.interp.analysis_glue import AnalysisOptions
+        from missionseq.interp.analysis_options import AnalysisOptions
         from missionseq.interp.run import run_checked
 
         out_dir = Path(out) if out is not None else Path("output") / self.path.stem

@@ -125,7 +125,7 @@ def _analysis_options(args):
     """``--workers/--dask/--resume`` -> AnalysisOptions (None after printing a usage error)."""
     import os
 
-    from missionseq.interp.analysis_glue import AnalysisOptions
+    from missionseq.interp.analysis_options import AnalysisOptions
 
     if args.resume and args.overwrite:
         print("error: --resume and --overwrite contradict each other: give one", file=sys.stderr)

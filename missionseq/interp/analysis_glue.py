@@ -33,6 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
+from missionseq.interp.analysis_options import (SMALL_ANALYSIS_POINTS, AnalysisOptions, _state,  # noqa: F401
+                                                close_analysis,
+                                                executor_for, method_points)
 from missionseq.interp.planner import SIZE_STATUS, BlockPlanner, OutputItem, output_names, read_outputs
 from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import RunError
@@ -46,91 +49,6 @@ METHOD_NAMES = {"UnscentedTransform": "UnscentedTransform", "LinearCovariance": 
                 "MonteCarlo": "MonteCarlo"}
 _REPAIR_METHODS = {"NearestPSD": "nearest_psd", "Correlation": "correlation"}
 _INPUT_NAMES = ["X", "Y", "Z", "VX", "VY", "VZ"]
-
-
-@dataclass(frozen=True)
-class AnalysisOptions:
-    """How a run executes its ``Analyze`` blocks (set from the command line).
-
-    Attributes
-    ----------
-    executor : {"serial", "process", "dask"}
-        Where samples run.
-    workers : int
-        Processes of the local pool, or of a Dask ``LocalCluster``.
-    dask_address : str, optional
-        Dask scheduler address, or ``"local"``.
-    resume : bool
-        Continue from ``<out>/analysis.sqlite``.
-    overwrite : bool
-        Discard an existing ``<out>/analysis.sqlite``. With neither, a run on a folder holding a
-        store is refused (:class:`missionseq.io.folder.StoredSamples`, exit code 6).
-    plots : bool
-        Draw the input, output and convergence plots.
-    parallel_small : bool
-        Send small analyses to the workers too (see :func:`executor_for`); by default they run
-        in this process.
-    """
-
-    executor: str = "serial"
-    workers: int = 1
-    dask_address: str | None = None
-    resume: bool = False
-    plots: bool = True
-    overwrite: bool = False
-    parallel_small: bool = False
-
-
-#: A sigma-point set (UT, 2n + 1 points) or finite-difference stencil (LC, n + 1 or 2n + 1) of at
-#: most this many points runs in this process: 2n + 1 for the n = 6 state of a spacecraft.
-SMALL_ANALYSIS_POINTS = 13
-
-
-def method_points(typ: str, v, n: int) -> int:
-    """Black-box calls of a covariance method resource of type ``typ`` (fields ``v``) on an
-    ``n``-component input."""
-    if typ == "UnscentedTransform":
-        return 2 * n + 1
-    if typ == "LinearCovariance":
-        return 2 * n + 1 if str(v["Scheme"]).lower() == "central" else n + 1
-    return int(v["Samples"])
-
-
-def executor_for(o: AnalysisOptions, typ: str, points: int) -> tuple[str, str]:
-    """(executor kind, reason) for one method of ``points`` calls.
-
-    A pool or cluster costs seconds to start (processes spawned, imports, compiled kernels loaded,
-    the ephemeris opened in every worker) and a parallel run of fewer points than workers, or of a
-    13-point sigma-point set, cannot win that back: such analyses run serially unless the options
-    ask for ``parallel_small`` (``--parallel-small``).
-    """
-    if o.executor == "serial":
-        return "serial", "requested"
-    if o.parallel_small:
-        return o.executor, "requested (--parallel-small)"
-    if points < o.workers:
-        return "serial", f"{points} points, fewer than the {o.workers} workers"
-    if typ in ("UnscentedTransform", "LinearCovariance") and points <= SMALL_ANALYSIS_POINTS:
-        return "serial", f"{points} points (at most {SMALL_ANALYSIS_POINTS}: 2n + 1 for n = 6)"
-    return o.executor, "requested"
-
-
-def _state(ctx) -> dict:
-    """Per-run analysis state kept on the run context (executor, store, counters)."""
-    return ctx.__dict__.setdefault("_analysis_state", {"count": {}, "executor": None, "store": None})
-
-
-def close_analysis(ctx) -> None:
-    """Close the run's sample executor and results store (called once at the end of a run)."""
-    st = ctx.__dict__.get("_analysis_state")
-    if not st:
-        return
-    if st.get("executor") is not None:
-        st["executor"].close()
-        st["executor"] = None
-    if st.get("store") is not None:
-        st["store"].close()
-        st["store"] = None
 
 
 def _options(ctx) -> AnalysisOptions:

@@ -37,6 +37,8 @@ def literal(e: A.Expr):
             return -e.operand.value if e.op == "-" else e.operand.value
         case A.Unary() if isinstance(e.operand, A.Name):
             return e.op + e.operand.dotted
+        case A.Binary() if e.op == "-" and isinstance(e.right, (A.Name, A.Number)):  # CCSDS-OEM
+            return f"{literal(e.left)}-{e.right.dotted if isinstance(e.right, A.Name) else e.right.text}"
         case A.ListLit():
             return [literal(x) for x in e.items]
         case A.Matrix():
@@ -82,7 +84,12 @@ def collect(checked: CheckedScript) -> Resources:
     for name, assigns in checked.assignments.items():
         for path, value, span in assigns:
             key = ".".join(path)
-            values.setdefault(name, {})[key] = literal(value)
+            v = literal(value)
+            spec = S.TYPES[checked.objects[name].type_name].fields.get(key) \
+                if checked.objects[name].type_name in S.TYPES else None
+            if spec is not None and spec.kind == "string" and not isinstance(value, A.String):
+                v = value.text if isinstance(value, A.Number) else str(v)  # unquoted text: Sat.Id = 2
+            values.setdefault(name, {})[key] = v
             spans.setdefault(name, {})[key] = span
     return Resources(checked, values, spans)
 
@@ -121,12 +128,12 @@ def initial_world(res: Resources, frames) -> World:
     for name in _spacecraft_order(res):
         v = res.values[name]
         fmt = str(v["DateFormat"])
-        epoch_value = v["Epoch"]
-        if "Epoch" not in res.spans.get(name, {}):  # GMAT's default epoch, whatever the DateFormat
-            fmt, epoch_value = "TAIModJulian", 21545.0
+        epoch_value, epoch_fmt = v["Epoch"], fmt
+        if "Epoch" not in res.spans.get(name, {}):  # GMAT's default epoch is 21545 TAIModJulian,
+            epoch_value, epoch_fmt = 21545.0, "TAIModJulian"  # whatever DateFormat the script chose
         try:
-            epoch = to_tdb(epoch_value if isinstance(epoch_value, str) and fmt.endswith("Gregorian")
-                           else float(epoch_value), fmt)
+            epoch = to_tdb(epoch_value if isinstance(epoch_value, str) and epoch_fmt.endswith("Gregorian")
+                           else float(epoch_value), epoch_fmt)
         except (ValueError, TypeError) as exc:
             problems.append(Diagnostic("E104", f"{name}.Epoch: {exc}", res.span(name, "Epoch")))
             continue
@@ -152,7 +159,7 @@ def initial_world(res: Resources, frames) -> World:
             name=name, epoch=epoch, rv=rv, dry_mass=float(v["DryMass"]), tanks=tanks,
             thrusters=_hardware(res, name, ("ChemicalThruster", "ElectricThruster")),
             cr=float(v["Cr"]), cd=float(v["Cd"]), srp_area=float(v["SRPArea"]), drag_area=float(v["DragArea"]),
-            covariance=None if cov is None else np.array(cov, dtype=float),
+            covariance=None if cov is None else np.array(cov, dtype=float), date_format=fmt,
         )
     if problems:
         raise ScriptError(problems)

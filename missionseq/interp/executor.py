@@ -143,6 +143,11 @@ class Executor:
         if self.checked.calls.get(s) == "spacecraft_copy":
             self._copy_spacecraft(s.value.parts[0], s.target.parts[0])
             return
+        if self.checked.calls.get(s) == "ignored":  # a GUI field (warned W202 by the checker)
+            return
+        if str(self.checked.calls.get(s, "")).startswith("date_format:"):  # Sat.DateFormat = UTCGregorian
+            self.compiler.assign_target(s.target, self.checked.calls[s].split(":", 1)[1], self.world)
+            return
         self.compiler.assign_target(s.target, self.value(s.value), self.world)
 
     def _copy_spacecraft(self, src: str, dst: str) -> None:
@@ -210,7 +215,14 @@ class Executor:
         raise StopMission()
 
     def _other(self, s: A.OtherCommand) -> None:
-        return None  # plot-only commands (the checker rejected all others)
+        seed = self.checked.calls.get(s, "")
+        if seed.startswith("setseed:"):  # SetSeed(n)
+            self.compiler.random.set_seed(float(seed.split(":", 1)[1]))
+        elif seed.startswith("getephem:"):  # [e0, x0, e1, x1] = GetEphemStates(...)
+            from missionseq.interp.ephem_states import get_ephem_states
+
+            get_ephem_states(self, s, *seed.split(":", 1)[1].split("|"))
+        return None  # plot-only commands and Global (the checker rejected all others)
 
     # ---------------------------------------------------------------- control flow
     def _if(self, s: A.IfBlock) -> None:
@@ -268,7 +280,14 @@ class Executor:
     def _solver_block(self, s: A.SolverBlock) -> None:
         from missionseq.interp.solver_glue import run_solver_block
 
+        self.world.fields[(s.solver, "SolverState")] = 4.0  # GMAT's RUN while the block runs
+        n = len(self.ctx.solver_results)
         run_solver_block(self, s)
+        if len(self.ctx.solver_results) > n:  # GMAT's status of the finished solve (1 converged, < 0 not)
+            entry = self.ctx.solver_results[-1]
+            code = 1.0 if entry.get("converged") else {"not_solved": 4.0, "max_iterations": -1.0,
+                                                       "ipopt_infeasible_problem_detected": -4.0}.get(entry["status"], -9.0)
+            self.world.fields[(s.solver, "SolverState")] = code
 
     def _run_covariance(self, s: A.RunCovarianceAnalysis) -> None:
         from missionseq.interp.od_glue import run_covariance_analysis

@@ -18,6 +18,10 @@ from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
 from missionseq.time import from_tdb, to_tdb
 
 SECONDS_PER_DAY = 86400.0
+#: GMAT's Gmat::SolverStatus codes (utildefs.hpp) and texts (GmatGlobal::GetSolverStatusString)
+SOLVER_UNUSED = -10.0
+SOLVER_STATUS_TEXT = {1.0: "Converged", 4.0: "Running", -1.0: "ExceededIterations", -4.0: "NoFeasibleSolution",
+                      -9.0: "FailedToConverge", SOLVER_UNUSED: "Unused"}
 _CART = {"X": 0, "Y": 1, "Z": 2, "VX": 3, "VY": 4, "VZ": 5}
 
 
@@ -60,6 +64,9 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         return world.arrays[ref.owner]
     if k == "string":
         return world.strings[ref.owner]
+    if k == "solver":  # GMAT's SolverState (a code) and SolverStatus (its text), GmatGlobal.cpp
+        code = float(world.fields.get((ref.owner, "SolverState"), SOLVER_UNUSED))
+        return code if ref.name == "SolverState" else SOLVER_STATUS_TEXT.get(code, "Unused")
     if k == "field":
         if ref.owner in world.spacecraft:
             sc = world.spacecraft[ref.owner]
@@ -82,6 +89,10 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         return (sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)) / SECONDS_PER_DAY
     if name.endswith("ModJulian") or name.endswith("Gregorian"):
         return from_tdb(sc.epoch, name)
+    if name == "Epoch":
+        return from_tdb(sc.epoch, sc.date_format)
+    if name == "DateFormat":
+        return sc.date_format
     if name == "CurrA1MJD":
         return from_tdb(sc.epoch, "A1ModJulian")
     if name == "TotalMass":
@@ -133,6 +144,16 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
     elif k == "sc" and (ref.name.endswith("ModJulian") or ref.name.endswith("Gregorian")):
         sc = world.spacecraft[ref.owner]
         sc.epoch = float(to_tdb(str(value) if ref.name.endswith("Gregorian") else float(value), ref.name))
+    elif k == "sc" and ref.name == "DateFormat":
+        from missionseq.model.schema import EPOCH_FORMATS
+
+        if str(value) not in EPOCH_FORMATS:
+            raise RunError("R104", f"{ref.owner}.DateFormat cannot be {value!r}; choose one of "
+                                   f"{', '.join(EPOCH_FORMATS)}")
+        world.spacecraft[ref.owner].date_format = str(value)
+    elif k == "sc" and ref.name == "Epoch":
+        sc = world.spacecraft[ref.owner]
+        write(ParamRef("sc", ref.owner, ref.owner_type, sc.date_format), value, world, frames)
     elif k == "sc" and ref.name in _KEPLERIAN:
         _set_keplerian(ref, float(value), world.spacecraft[ref.owner], frames)
     else:

@@ -32,6 +32,7 @@ from missionseq.time import to_tdb
 MAX_EVENT_SPAN_S = 3650.0 * SECONDS_PER_DAY
 #: Ephemeris tables are built around the epochs in use, this far either side (extended on need).
 TABLE_MARGIN_S = 400.0 * SECONDS_PER_DAY
+MAX_CACHED_TABLES = 3
 ANGLE_PARAMS = ("TA", "MA", "EA", "RAAN", "AOP", "INC")
 _MISSING = object()
 
@@ -49,7 +50,9 @@ class PropagationService:
     def __init__(self, ex) -> None:
         self.ex = ex
         self._setups: dict[str, _PropSetup] = {}
-        self._propagators: dict[str, tuple[tuple[float, float], object]] = {}
+        #: per propagator the latest few (span, Propagator) built: a mission that propagates both ways
+        #: (BackProp) keeps a table for each direction instead of rebuilding it at every flip
+        self._propagators: dict[str, list[tuple[tuple[float, float], object]]] = {}
         self._plans: dict[tuple, list[tuple]] = {}
         self._tank_names: dict[tuple, list[str]] = {}
         self._power: dict[str, float] = {}
@@ -114,7 +117,9 @@ class PropagationService:
     def _gravity(self, fm_name: str, body: str):
         """The spherical-harmonic field GMAT would use for ``body``; degree 0 or 1 is a point mass (None).
 
-        GMAT's defaults: 4x4 from JGM-2 for Earth, LP165P for Luna (``PotentialFile``)."""
+        GMAT's defaults (Interpreter::SetForceModelProperty): 4x4 from JGM-2 for Earth, LP165P for
+        Luna, MGNP180U for Venus, Mars50c for Mars (the last two read from GMAT's data folder,
+        ``MISSIONSEQ_GMAT_DATA``)."""
         from missionseq.dynamics.gravity_field import GravityFieldError, load_gravity_field
 
         res = self.ex.res
@@ -124,7 +129,7 @@ class PropagationService:
         if deg < 2:
             return None
         key = f"GravityField.{body}.PotentialFile"
-        default = {"Earth": "JGM2.cof", "Luna": "LP165P.cof"}.get(body)
+        default = {"Earth": "JGM2.cof", "Luna": "LP165P.cof", "Venus": "MGNP180U.cof", "Mars": "Mars50c.cof"}.get(body)
         potential = str(fv[key]) if key in res.spans.get(fm_name, {}) else default
         if potential is None:
             raise RunError("R304", f"{fm_name}: no gravity field is known for {body}; set {key}",
@@ -136,9 +141,8 @@ class PropagationService:
 
     def propagator(self, prop_name: str, t_lo: float, t_hi: float):
         setup = self.setup(prop_name)
-        cached = self._propagators.get(prop_name)
-        if cached is not None:
-            (lo, hi), p = cached
+        cached = self._propagators.get(prop_name, [])
+        for (lo, hi), p in cached:
             if not setup.has_table or (lo <= t_lo and t_hi <= hi):
                 return p
         if setup.has_table:
@@ -149,7 +153,7 @@ class PropagationService:
         else:
             span = (-np.inf, np.inf)
             p = Propagator(setup.spec)
-        self._propagators[prop_name] = (span, p)
+        self._propagators[prop_name] = [(span, p)] + cached[:MAX_CACHED_TABLES - 1]
         return p
 
     # ---------------------------------------------------------------- Propagate
@@ -160,7 +164,7 @@ class PropagationService:
             raise RunError("R305", "propagating with several different propagators in one command is not "
                                    "supported yet; use one Propagate per propagator", s.span)
         prop_name = s.groups[0].propagator
-        names = [sc.parts[0] for g in s.groups for sc in g.spacecraft]
+        names = [n for g in s.groups for sc in g.spacecraft for n in ex.checked.members(sc.parts[0])]
         sats = [ex.world.spacecraft[n] for n in names]
         t0 = sats[0].epoch
         if any(abs(sc.epoch - t0) > 1e-6 for sc in sats):

@@ -86,7 +86,7 @@ def _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_war
     except KeyboardInterrupt:
         status, interrupted = "interrupted", True
     finally:
-        from missionseq.interp.analysis_glue import close_analysis
+        from missionseq.interp.analysis_options import close_analysis
 
         close_analysis(ctx)
         try:

@@ -40,6 +40,7 @@ W210    a thruster with several tanks: fuel drawn in list order, not by MixRatio
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Iterable
 
@@ -64,7 +65,13 @@ SCALAR_FUNCTIONS = {
 #: Vector/matrix functions: name -> number of arguments.
 MATRIX_FUNCTIONS = {"norm": 1, "cross": 2, "transpose": 1, "inv": 1, "det": 1, "dot": 2, "zeros": 2, "ones": 2,
                     "eye": 1}
-FUNCTIONS = {**SCALAR_FUNCTIONS, **MATRIX_FUNCTIONS}
+MATRIX_FUNCTIONS["diag"] = 1
+#: Text functions (GMAT R2018a and later): name -> number of arguments (a minimum if VARIADIC).
+STRING_FUNCTIONS = {"sprintf": 1, "strcat": 1, "strcmp": 2, "strfind": 2}
+#: Random numbers (GMAT's generator; ``SetSeed(n)`` as a command seeds it).
+RANDOM_FUNCTIONS = {"rand": 0, "randn": 0}
+VARIADIC_FUNCTIONS = ("sprintf", "strcat")
+FUNCTIONS = {**SCALAR_FUNCTIONS, **MATRIX_FUNCTIONS, **STRING_FUNCTIONS, **RANDOM_FUNCTIONS}
 _FUNCTIONS_BY_LOWER = {name.lower(): name for name in FUNCTIONS}
 
 
@@ -75,7 +82,7 @@ def canonical_function(name: str) -> str | None:
 #: Math constants usable as bare names.
 CONSTANTS = {"pi"}
 
-PLOT_ONLY_COMMANDS = ("PenUp", "PenDown", "MarkPoint", "ClearPlot", "UpdateDynamicData", "Global", "Write",
+PLOT_ONLY_COMMANDS = ("PenUp", "PenDown", "MarkPoint", "ClearPlot", "UpdateDynamicData", "Write",
                       "CommandEcho")
 
 VARY_OPTIONS = ("Perturbation", "Lower", "Upper", "MaxStep", "AdditiveScaleFactor", "MultiplicativeScaleFactor")
@@ -120,6 +127,12 @@ class CheckedScript:
     hardware_owner: dict[str, str] = field(default_factory=dict)
     #: parameters named in subscriber fields: (object, field) -> [(text, ParamRef)]
     subscriber_params: dict[tuple[str, str], list] = field(default_factory=dict)
+    #: Formation -> its spacecraft (``Propagate Prop(form)`` moves them together)
+    formations: dict[str, list[str]] = field(default_factory=dict)
+
+    def members(self, name: str) -> list[str]:
+        """The spacecraft a Propagate of ``name`` moves: a Formation's members, else the name."""
+        return self.formations.get(name, [name])
 
     def of_type(self, *types: str) -> list[str]:
         return [n for n, o in self.objects.items() if o.type_name in types and not o.builtin]
@@ -135,6 +148,7 @@ class _Checker:
         self.calls: dict[object, str] = {}
         self.attached: dict[str, list[str]] = {}  # spacecraft -> hardware names
         self.hardware_owner: dict[str, str] = {}
+        self.formations: dict[str, list[str]] = {}
         self._warned_types: set[str] = set()
         self._warned_fields: set[tuple[str, str]] = set()
         self._checked_estimators: set[str] = set()
@@ -152,6 +166,11 @@ class _Checker:
         self._collect_hardware()
         self._check_epochs()
         self._check_tank_lists()
+        for name in [n for n, o in self.objects.items() if o.type_name == "Formation"]:
+            for path, value, _span in self.assignments.get(name, []):
+                if path == ("Add",):
+                    items = value.items if isinstance(value, A.ListLit) else (value,)
+                    self.formations.setdefault(name, []).extend(n for n in map(self._bare_name, items) if n)
         sub_params = self._subscriber_params()
         self._block(self.script.mission, stack=())
         if not self.script.mission:
@@ -162,7 +181,7 @@ class _Checker:
                                             "Propagate Prop(Sat) {Sat.ElapsedDays = 1}")
         self.bag.raise_if_errors()
         return CheckedScript(self.script, self.objects, self.assignments, self.refs, self.calls,
-                             list(self.bag.warnings), self.hardware_owner, sub_params)
+                             list(self.bag.warnings), self.hardware_owner, sub_params, self.formations)
 
     def _check_epochs(self) -> None:
         """Every epoch field (``Sat.Epoch``, an estimator's ``InitialEpoch``) against its object's final
@@ -471,7 +490,8 @@ class _Checker:
                 return False
             return True
         if k == "string":
-            if not isinstance(value, A.String):
+            # GMAT also takes unquoted text: file names (rf.Filename = out.txt), numeric ids (Sat.Id = 2)
+            if not isinstance(value, A.String) and self._bare_name(value) is None:
                 self.bag.error("E104", f"{what} takes a quoted string", value.span)
                 return False
             return True
@@ -571,6 +591,10 @@ class _Checker:
             return e.value
         if isinstance(e, A.Unary) and e.op == "-" and isinstance(e.operand, A.Name):
             return "-" + e.operand.dotted
+        if isinstance(e, A.Binary) and e.op == "-":  # GMAT's unquoted CCSDS-OEM, SPICE-SGP4
+            left, right = _Checker._bare_name(e.left), _Checker._bare_name(e.right)
+            if left is not None and right is not None and not isinstance(e.right, A.Binary):
+                return f"{left}-{right}"
         return None
 
     def _collect_hardware(self) -> None:
@@ -595,13 +619,18 @@ class _Checker:
         match s:
             case A.Assign() if self._spacecraft_name(s.target) is not None:
                 self._spacecraft_copy(s)
+            case A.Assign() if self._is_date_format(s.target):
+                self._date_format(s)
+            case A.Assign() if self._gui_field(s.target) is not None:
+                self.bag.warn("W202", f"GUI field '{self._gui_field(s.target)}' is ignored", s.target.span)
+                self.calls[s] = "ignored"
             case A.Assign():
                 self._assign_target(s.target)
                 self._expr(s.value)
                 if isinstance(s.target, A.Name):
                     self._epoch_literal(self.refs.get(s.target), s.value)
             case A.Propagate():
-                self._propagate(s)
+                self._propagate(s, stack)
             case A.Maneuver():
                 self._need(s.burn, s.burn_span, ("ImpulsiveBurn",), "Maneuver")
                 self._spacecraft(s.spacecraft)
@@ -646,6 +675,14 @@ class _Checker:
                 pass
             case A.RunCovarianceAnalysis():
                 estimation_check.check_estimator(self, s, self._checked_estimators)
+            case A.OtherCommand() if s.keyword == "Global":
+                pass  # names the objects GMAT functions may use (missionseq.lang.functions); nothing to run
+            case A.OtherCommand() if s.keyword == "CallFunction" and _SET_SEED.match(s.text):
+                self.calls[s] = "setseed:" + _SET_SEED.match(s.text).group(1)
+            case A.OtherCommand() if s.keyword == "CallFunction" and _GET_EPHEM.match(s.text):
+                self._get_ephem_states(s, _GET_EPHEM.match(s.text))
+            case A.OtherCommand() if s.keyword == "CallFunction" and re.match(r"\s*SetSeed\s*\(", s.text):
+                self.bag.error("E112", "SetSeed takes one whole number, e.g. SetSeed(1)", s.span)
             case A.OtherCommand():
                 if s.keyword in PLOT_ONLY_COMMANDS:
                     self.bag.warn("W203", f"plot-only command '{s.keyword}' is ignored", s.span)
@@ -777,13 +814,21 @@ class _Checker:
             else:
                 self._expr(o.value)
 
-    def _propagate(self, s: A.Propagate) -> None:
+    def _propagate(self, s: A.Propagate, stack: tuple = ()) -> None:
         sats: list[str] = []
         for g in s.groups:
             self._need(g.propagator, g.propagator_span, ("Propagator",), "Propagate")
             for sc in g.spacecraft:
-                if self._spacecraft(sc) is not None:
+                obj = self.objects.get(sc.parts[0]) if len(sc.parts) == 1 else None
+                if obj is not None and obj.type_name == "Formation":
+                    if stack:  # the solver and analysis derivatives follow single spacecraft
+                        self.bag.error("E114", f"missionseq cannot propagate the Formation '{obj.name}' inside "
+                                               f"{stack[-1]['kind']}; name its spacecraft instead", sc.span)
+                    sats.extend(self.formations.get(obj.name, []))
+                elif self._spacecraft(sc) is not None:
                     sats.append(sc.parts[0])
+        for n in sorted({n for n in sats if sats.count(n) > 1}):
+            self.bag.error("E108", f"Propagate moves '{n}' twice (it is named again or in a Formation)", s.span)
         for o in s.options:
             if o.name not in PROPAGATE_OPTIONS:
                 self.bag.error("E111", f"Propagate has no option '{o.name}'", o.span, did_you_mean(o.name, PROPAGATE_OPTIONS))
@@ -855,7 +900,10 @@ class _Checker:
                            did_you_mean(fname, list(FUNCTIONS) + [n for n, o in self.objects.items() if o.type_name == "Array"]))
             return
         fname = canon
-        if len(e.args) != FUNCTIONS[fname]:
+        if fname in VARIADIC_FUNCTIONS and len(e.args) < FUNCTIONS[fname]:
+            self.bag.error("E112", f"{fname} takes at least {FUNCTIONS[fname]} argument(s), not {len(e.args)}",
+                           e.span)
+        elif fname not in VARIADIC_FUNCTIONS and len(e.args) != FUNCTIONS[fname]:
             self.bag.error("E112", f"{fname} takes {FUNCTIONS[fname]} argument(s), not {len(e.args)}", e.span)
         self.calls[e] = "function"
         for a in e.args:
@@ -877,6 +925,70 @@ class _Checker:
                                    f"{src}: {', '.join(self.attached.get(src, [])) or 'none'})", s.span)
         self.calls[s] = "spacecraft_copy"
 
+    def _get_ephem_states(self, s: A.OtherCommand, m) -> None:
+        """``[e0, x0, e1, x1] = GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', EarthMJ2000Eq)``:
+        the first and last epoch and state of the OEM file named by ``Sat.EphemerisName``."""
+        outs = [o for o in re.split(r"[\s,]+", m.group(1)) if o]
+        kind, sat, fmt, cs = m.group(2), m.group(3), m.group(4), m.group(5)
+        if kind != "CCSDS-OEM":
+            self.bag.error("E114", f"GetEphemStates reads only 'CCSDS-OEM' files here, not '{kind}'", s.span)
+            return
+        if fmt not in S.EPOCH_FORMATS:
+            self.bag.error("E104", f"GetEphemStates: '{fmt}' is not an epoch format", s.span,
+                           did_you_mean(fmt, S.EPOCH_FORMATS))
+            return
+        obj = self.objects.get(sat)
+        if obj is None or obj.type_name != "Spacecraft":
+            self.bag.error("E108", f"GetEphemStates needs a Spacecraft, not '{sat}'", s.span)
+            return
+        cobj = self.objects.get(cs)
+        if cobj is None or cobj.type_name != "CoordinateSystem":
+            self.bag.error("E108", f"GetEphemStates needs a coordinate system, not '{cs}'", s.span)
+            return
+        path = next((st.value.value for st in self.script.resources if isinstance(st, A.FieldAssign)
+                     and st.target.parts == (sat, "EphemerisName") and isinstance(st.value, A.String)), None)
+        if path is None:
+            self.bag.error("E104", f"GetEphemStates: {sat}.EphemerisName (the OEM file) is not set", s.span)
+            return
+        want = ("String" if fmt.endswith("Gregorian") else "Variable", "Array", "String" if fmt.endswith("Gregorian")
+                else "Variable", "Array")
+        if len(outs) != 4:
+            self.bag.error("E112", f"GetEphemStates returns 4 outputs (epoch, state, epoch, state), not {len(outs)}",
+                           s.span)
+            return
+        for o, t in zip(outs, want):
+            oo = self.objects.get(o)
+            if oo is None or oo.type_name != t or (t == "Array" and self._array_shape(oo) != (6, 1)):
+                self.bag.error("E108", f"GetEphemStates: output '{o}' must be a {t}{' [6,1]' if t == 'Array' else ''}",
+                               s.span)
+                return
+        self.calls[s] = "getephem:" + "|".join([path, fmt, cs, *outs])
+
+    def _gui_field(self, t) -> str | None:
+        """``Sat.OrbitColor = Red`` in the mission sequence: the field's name if it is GUI-only."""
+        obj = self.objects.get(t.parts[0]) if isinstance(t, A.Name) and len(t.parts) == 2 else None
+        if obj is None:
+            return None
+        fields = (S.BODY_FIELDS if obj.type_name == "CelestialBody" else {}) if obj.builtin else \
+            S.TYPES[obj.type_name].fields if obj.type_name in S.TYPES else {}
+        spec = fields.get(t.parts[1])
+        return t.parts[1] if spec is not None and spec.kind == "gui" else None
+
+    def _is_date_format(self, t) -> bool:
+        obj = self.objects.get(t.parts[0]) if isinstance(t, A.Name) else None
+        return obj is not None and obj.type_name == "Spacecraft" and len(t.parts) == 2 and t.parts[1] == "DateFormat"
+
+    def _date_format(self, s: A.Assign) -> None:
+        """``Sat.DateFormat = UTCGregorian`` (a bare name or quoted text, as GMAT takes it): the
+        format later ``Sat.Epoch`` reads and assignments use."""
+        self._settable(s.target)
+        v = s.value.value if isinstance(s.value, A.String) else self._bare_name(s.value)
+        if v not in S.EPOCH_FORMATS:
+            self.bag.error("E104", f"{s.target.dotted} cannot be {v or 'this value'}; choose one of "
+                                   f"{', '.join(S.EPOCH_FORMATS)}", s.value.span, did_you_mean(v or "", S.EPOCH_FORMATS))
+            return
+        self.calls[s] = "date_format:" + v
+
     def _assign_target(self, t) -> None:
         if isinstance(t, A.Call):
             self._call(t)
@@ -894,6 +1006,10 @@ class _Checker:
         ref = self._param(t)
         if ref is None:
             return
+        if ref.kind == "sc" and ref.name in ("DryMass", "Cr", "Cd", "SRPArea", "DragArea") and not ref.dep:
+            # Sat.DryMass = 3256.8 in the mission sets the spacecraft's field (read back by Sat.DryMass)
+            ref = ParamRef("field", ref.owner, "Spacecraft", ref.name)
+            self.refs[t] = ref
         ok = ref.kind in ("variable", "array", "string", "field", "hardware") or (
             ref.kind == "sc" and SPACECRAFT_PARAMETERS.get(ref.name, None) is not None
             and SPACECRAFT_PARAMETERS[ref.name].settable)
@@ -918,6 +1034,8 @@ class _Checker:
                 return None
         elif t == "Spacecraft":
             ref = self._sc_param(obj, parts, spans, n)
+        elif t in S.SOLVER_TYPES and len(parts) == 2 and parts[1] in ("SolverStatus", "SolverState"):
+            ref = ParamRef("solver", obj.name, t, parts[1])  # GMAT's status of the solver's latest use
         elif t == "ImpulsiveBurn" and len(parts) == 2 and parts[1] in BURN_PARAMETERS:
             ref = ParamRef("field", obj.name, t, parts[1])
         elif t in S.TYPES and len(parts) == 2 and parts[1] in S.TYPES[t].fields:
@@ -986,12 +1104,22 @@ class _Checker:
         return None
 
 
+#: GMAT's built-in GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', CS) with four outputs
+_GET_EPHEM = re.compile(r"\s*\[([^\]]*)\]\s*=\s*GetEphemStates\s*\(\s*'([\w-]+)'\s*,\s*(\w+)\s*,\s*'(\w+)'"
+                        r"\s*,\s*(\w+)\s*\)\s*;?\s*$")
+#: ``SetSeed(1)``: GMAT's built-in function that seeds rand() and randn(); a whole number.
+_SET_SEED = re.compile(r"\s*SetSeed\s*\(\s*(\d+(?:\.0*)?)\s*\)\s*;?\s*$")
+
 _COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "Target", "Optimize", "Vary",
                   "Achieve", "Minimize", "NonlinearConstraint", "Report", "Toggle", "Stop", "If", "While", "For",
                   "BeginScript", "Analyze", "RunCovarianceAnalysis") + PLOT_ONLY_COMMANDS
 
 
 def check(script: A.Script) -> CheckedScript:
-    """Check a parsed script; raise :class:`ScriptError` listing every problem found."""
+    """Check a parsed script; raise :class:`ScriptError` listing every problem found.
+
+    Calls of GMAT functions are expanded first (:mod:`missionseq.lang.functions`)."""
+    from missionseq.lang.functions import expand_functions
+
     with no_cyclic_gc():
-        return _Checker(script).run()
+        return _Checker(expand_functions(script)).run()

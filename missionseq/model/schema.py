@@ -29,7 +29,7 @@ SPECIAL_POINTS = ("SolarSystemBarycenter", "EarthMoonBarycenter")
 BUILTIN_COORDINATE_SYSTEMS = ("EarthMJ2000Eq", "EarthMJ2000Ec", "EarthFixed", "EarthICRF")
 
 INTEGRATOR_TYPES = (
-    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853",
+    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56",
 )
 OPTIMIZER_TYPES = ("IpoptOptimizer", "Yukon", "VF13ad", "SNOPT", "FminconOptimizer")
 
@@ -126,12 +126,15 @@ _ATTITUDE_FIELDS = (
     "BodyConstraintVectorY", "BodyConstraintVectorZ", "AttitudeReferenceBody", "AttitudeConstraintType",
     "SpinRate", "SpinAxis", "InitialPrecessionAngle", "InitialSpinAngle", "NutationReferenceVector",
     "PrecessionRate", "NutationAngle", "AttitudeSpiceKernelName", "SCClockSpiceKernelName",
-    "FrameSpiceKernelName", "OrbitSpiceKernelName", "EphemerisName", "ModelType",
+    "FrameSpiceKernelName", "OrbitSpiceKernelName", "ModelType", "AttitudeFileName",
+    "BodySpinAxisX", "BodySpinAxisY", "BodySpinAxisZ", "NutationReferenceVectorX", "NutationReferenceVectorY",
+    "NutationReferenceVectorZ",
 )
 _ESTIMATION_FIELDS = ("SolveFors", "CdSigma", "CrSigma", "EstimationStateType", "ProcessNoiseModel",
                       "AddPlates", "SPADSRPInterpolationMethod", "SPADDragFile", "SPADDragScaleFactor",
                       "SPADDragInterpolationMethod", "TLONG", "Cd_Sigma", "Cr_Sigma", "SPADSRPFile",
-                      "SPADSRPScaleFactor")
+                      "SPADSRPScaleFactor", "SPADSRPScaleFactorSigma", "SPADDragScaleFactorSigma",
+                      "AtmosDensityScaleFactorSigma")
 
 _POINT_TYPES = ("Spacecraft", "LibrationPoint", "Barycenter")
 _POINT_BUILTINS = CELESTIAL_BODIES + SPECIAL_POINTS
@@ -174,6 +177,9 @@ SPACECRAFT = TypeSpec(
         "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
                                   doc="opt-in repair of a non-PSD OrbitErrorCovariance (extension)"),
         "Id": _str("SatId"), "NAIFId": _int(), "NAIFIdReferenceFrame": _int(),
+        "EphemerisName": _str("", doc="the CCSDS OEM file GetEphemStates reads (not used to propagate)"),
+        "AtmosDensityScaleFactor": _real(1.0, lo=1.0, hi=1.0,
+                                         doc="GMAT's drag density scale factor: only its default 1 (no scaling)"),
         "Attitude": ANY,
         **_unmodelled(*_ATTITUDE_FIELDS, *_ESTIMATION_FIELDS),
         **_gui(),
@@ -304,12 +310,14 @@ REPORT_FILE = TypeSpec("ReportFile", {
 }, category="subscriber")
 EPHEMERIS_FILE = TypeSpec("EphemerisFile", {
     "Spacecraft": _ref("Spacecraft"), "Filename": _str(""),
-    "FileFormat": _enum("CCSDS-OEM", "CCSDS-OEM"),
+    "FileFormat": _enum("CCSDS-OEM", "CCSDS-OEM", "STK-TimePosVel",
+                        doc="STK-TimePosVel writes GMAT's STK .e file (io/stk.py)"),
     "EpochFormat": _enum("UTCGregorian", *EPOCH_FORMATS), "InitialEpoch": ANY, "FinalEpoch": ANY,
     "StepSize": ANY, "Interpolator": _enum("Lagrange", "Lagrange", "Hermite"),
     "InterpolationOrder": _int(7, lo=1, hi=15), "StateType": _enum("Cartesian", "Cartesian"),
     "CoordinateSystem": _CS_REF, "WriteEphemeris": _bool(True), "OutputFormat": ANY,
-    "IncludeEventBoundaries": ANY, "DistanceUnit": ANY, **_gui(),
+    "IncludeEventBoundaries": ANY, "DistanceUnit": _enum("Kilometers", "Kilometers", "Meters",
+                                                          doc="of STK-TimePosVel files"), **_gui(),
 }, category="subscriber")
 XY_PLOT = TypeSpec("XYPlot", {"XVariable": ANY, "YVariables": _list(default=()), **_gui()}, category="subscriber")
 ORBIT_VIEW = TypeSpec("OrbitView", {
@@ -347,7 +355,9 @@ _GMAT_OPTIMIZERS = {
                           "FeasibilityMode": ANY, "HessianUpdateMethod": ANY, "MaximumElasticWeight": ANY,
                           "TimeFactor": ANY, "Display": ANY, "TolX": ANY, "TolFun": ANY, "TolCon": ANY,
                           "MaxIter": ANY, "MaxFunEvals": ANY, "DiffMaxChange": ANY, "DiffMinChange": ANY,
-                          "UseFdJacobian": ANY, "FunctionTolerance": ANY},
+                          "UseFdJacobian": ANY, "FunctionTolerance": ANY,
+                          **_unmodelled("SpecsFileName", "OverrideSpecsFileValues", "CheckPhysicalTolerances",
+                                        "MaximumLineSearches", "UseFeasibility")},
                  category="solver")
     for name in ("Yukon", "VF13ad", "SNOPT", "FminconOptimizer")
 }
@@ -424,6 +434,15 @@ BATCH_ESTIMATOR = TypeSpec("BatchEstimator", {
                   "ConvergentStatusFile"),
 }, category="estimation", doc="Batch least squares; `RunCovarianceAnalysis` computes its formal covariance.")
 
+FORMATION = TypeSpec("Formation", {
+    "Add": _list("Spacecraft", doc="the spacecraft a Propagate of the formation moves together"),
+    **_gui(),
+}, doc="GMAT's Formation: a named group of spacecraft for Propagate (outside solver blocks).")
+
+GMAT_FUNCTION = TypeSpec("GmatFunction", {
+    "FunctionPath": _str("", doc="the .gmf file (or its folder), relative to the script"),
+}, doc="A GMAT function (a .gmf file); its calls are expanded in place (see GMAT functions).")
+
 #: Types GMAT scripts create that the engine accepts and ignores (one warning each).
 UNMODELLED_TYPES = (
     "OpenFramesInterface", "OpenFramesView", "GroundTrackPlot", "OrbitView3D", "Enhanced3DView",
@@ -439,7 +458,7 @@ TYPES: dict[str, TypeSpec] = {
         LIBRATION_POINT, BARYCENTER, VARIABLE, ARRAY, STRING, REPORT_FILE, EPHEMERIS_FILE, XY_PLOT,
         ORBIT_VIEW, DIFFERENTIAL_CORRECTOR, IPOPT_OPTIMIZER, *_GMAT_OPTIMIZERS.values(),
         UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO, GROUND_STATION, ERROR_MODEL, TRACKING_FILE_SET,
-        BATCH_ESTIMATOR,
+        BATCH_ESTIMATOR, FORMATION, GMAT_FUNCTION,
     )
 }
 for _name in UNMODELLED_TYPES:

@@ -351,6 +351,11 @@ def optimize(
         n=sv.n, m=m, problem_obj=problem, lb=sv.lower, ub=sv.upper,
         cl=np.array([b[0] for b in bounds]), cu=np.array([b[1] for b in bounds]))
     problem.nlp = nlp
+    if gradient is not None and m:
+        # a gradient callable that breaks its own declared structure (or shape) is reported here,
+        # in Python, not from inside IPOPT's Jacobian callback (an exception raised there can take
+        # the process down with cyipopt); the value is cached for IPOPT's first call at s0
+        problem._derivatives(sv.s0.copy())
     merged = {**DEFAULT_IPOPT_OPTIONS, **dict(options or {})}
     for key, value in merged.items():
         _add_option(nlp, str(key), value)

@@ -119,3 +119,198 @@ def test_gmat_drag_settings_load_with_a_warning():
             "BeginMissionSequence;\n")
     checked = check(parse_text(text, "drag.mission"))
     assert [d.code for d in checked.warnings].count("W207") == 2
+
+
+def test_epoch_and_dateformat_in_the_mission_sequence(tmp_path):
+    # GMAT reads and sets Sat.Epoch in the spacecraft's current DateFormat, which the mission may change
+    text = HEAD + """Create Variable tai taiBack x0 x1
+Create String g0 g1 fmt
+BeginMissionSequence;
+g0 = Sat.Epoch
+x0 = Sat.X
+Sat.Epoch = '01 Jan 2021 00:00:00.000'
+g1 = Sat.Epoch
+Sat.DateFormat = TAIModJulian
+tai = Sat.Epoch
+Sat.Epoch = 28000.5
+taiBack = Sat.TAIModJulian
+Sat.DateFormat = 'UTCGregorian'
+fmt = Sat.DateFormat
+x1 = Sat.X
+"""
+    v = run(text, tmp_path)["variables"]
+    assert v["g0"] == "01 Jan 2020 00:00:00.000" and v["g1"] == "01 Jan 2021 00:00:00.000"
+    # 2021-01-01 00:00 UTC = MJD 59215 UTC; TAI - UTC = 37 s; GMAT ModJulian = MJD - 29999.5
+    assert (v["tai"] - (59215.0 - 29999.5)) * 86400.0 == pytest.approx(37.0, abs=1e-5)
+    assert v["taiBack"] == pytest.approx(28000.5, abs=1e-10)
+    assert v["fmt"] == "UTCGregorian" and v["x1"] == v["x0"]
+
+
+def test_an_unknown_dateformat_in_the_mission_is_a_positioned_error():
+    from missionseq.lang.diagnostics import ScriptError
+
+    with pytest.raises(ScriptError) as e:
+        check(parse_text(HEAD + "BeginMissionSequence;\nSat.DateFormat = UTCGregorain\n", "bad.mission"))
+    d = e.value.diagnostics[0]
+    assert d.code == "E104" and d.span.line == 13 and "UTCGregorian" in (d.hint or "")
+
+
+def test_gmat_unquoted_values_and_empty_list_entries(tmp_path):
+    # GMAT's own samples write these: an unquoted file name and file format, a numeric Id, a GUI
+    # list with an empty entry, a GUI field set in the mission sequence
+    from missionseq.io.oem import read_oem
+
+    text = HEAD + """Sat.Id = 21639
+Create Propagator P
+Create ReportFile rf
+rf.Filename = steps.txt
+rf.Add = {Sat.ElapsedSecs, , Sat.Earth.SMA}
+Create EphemerisFile eph
+eph.Spacecraft = Sat
+eph.FileFormat = CCSDS-OEM
+eph.Filename = sat.oem
+Create OrbitView view
+view.Add = {Sat, , Earth}
+BeginMissionSequence;
+Sat.OrbitColor = Red
+Propagate P(Sat) {Sat.ElapsedSecs = 600}
+"""
+    checked = check(parse_text(text, "compat.mission"))
+    assert [w.code for w in checked.warnings if "OrbitColor" in w.message] == ["W202"]
+    result = run_checked(checked, tmp_path, quiet=True, progress=False)
+    rows = [ln.split() for ln in (tmp_path / "steps.txt").read_text().splitlines()[1:] if ln.strip()]
+    assert len(rows[0]) == 2 and float(rows[-1][0]) == pytest.approx(600.0)
+    assert float(rows[-1][1]) == pytest.approx(7200.0, rel=1e-9)  # two-body SMA is constant
+    (seg,) = read_oem(tmp_path / "sat.oem")
+    assert np.allclose(seg.states[-1], result["spacecraft"]["Sat"]["state"], rtol=0, atol=1e-9)
+
+
+def test_more_unmodelled_gmat_fields_warn_and_a_density_scale_other_than_1_is_refused():
+    from missionseq.lang.diagnostics import ScriptError
+
+    text = HEAD + """Sat.AttitudeFileName = 'att.aem'
+Sat.BodySpinAxisX = 1
+Sat.SPADSRPScaleFactorSigma = 0.1
+Sat.AtmosDensityScaleFactor = 1.0
+Sat.AtmosDensityScaleFactorSigma = 1.0
+Create SNOPT opt
+opt.SpecsFileName = 'SNOPT.spec'
+opt.OverrideSpecsFileValues = true
+Create VF13ad vf
+vf.MaximumLineSearches = 20
+BeginMissionSequence
+"""
+    warned = {w.message.split("'")[1] for w in check(parse_text(text, "w.mission")).warnings if w.code == "W207"}
+    assert {"AttitudeFileName", "BodySpinAxisX", "SPADSRPScaleFactorSigma", "AtmosDensityScaleFactorSigma",
+            "SpecsFileName", "OverrideSpecsFileValues", "MaximumLineSearches"} <= warned
+    with pytest.raises(ScriptError) as e:
+        check(parse_text(HEAD + "Sat.AtmosDensityScaleFactor = 1.5\nBeginMissionSequence\n", "w.mission"))
+    assert e.value.diagnostics[0].code == "E105" and e.value.diagnostics[0].span.line == 12
+
+
+def test_solver_status_and_state_follow_gmats_codes(tmp_path):
+    # GMAT (GmatGlobal.cpp, utildefs.hpp): before use "Unused"/-10, converged "Converged"/1,
+    # out of iterations "ExceededIterations"/-1
+    text = HEAD + """Create ImpulsiveBurn B
+Create Propagator P
+Create DifferentialCorrector DC DC2
+DC2.MaximumIterations = 1
+Create String s0 s1 s2
+Create Variable c0 c1 c2
+BeginMissionSequence
+s0 = DC.SolverStatus
+c0 = DC.SolverState
+Target DC
+Vary DC(B.Element1 = 0.1)
+Maneuver B(Sat)
+Propagate P(Sat) {Sat.Apoapsis}
+Achieve DC(Sat.RMAG = 9000, {Tolerance = 1e-6})
+EndTarget
+s1 = DC.SolverStatus
+c1 = DC.SolverState
+Target DC2
+Vary DC2(B.Element1 = 0.1)
+Maneuver B(Sat)
+Propagate P(Sat) {Sat.Apoapsis}
+Achieve DC2(Sat.RMAG = 20000, {Tolerance = 1e-9})
+EndTarget
+s2 = DC2.SolverStatus
+c2 = DC2.SolverState
+"""
+    v = run(text, tmp_path)["variables"]
+    assert (v["s0"], v["c0"]) == ("Unused", -10.0)
+    assert (v["s1"], v["c1"]) == ("Converged", 1.0)
+    assert (v["s2"], v["c2"]) == ("ExceededIterations", -1.0)
+
+
+def test_spacecraft_mass_and_area_fields_are_settable_in_the_mission(tmp_path):
+    text = HEAD + """Create Variable m0 m1 cr
+BeginMissionSequence
+m0 = Sat.TotalMass
+Sat.DryMass = 3256.8
+Sat.Cr = 1.4
+m1 = Sat.TotalMass
+cr = Sat.Cr
+"""
+    v = run(text, tmp_path)["variables"]
+    assert (v["m0"], v["m1"], v["cr"]) == (850.0, 3256.8, 1.4)  # GMAT's default DryMass 850 kg, no tanks
+
+
+@pytest.mark.parametrize("unit,scale", [("Kilometers", 1.0), ("Meters", 1000.0)])
+def test_stk_ephemeris_output(tmp_path, unit, scale):
+    # GMAT's STK-TimePosVel layout (EphemWriterSTK.cpp / STKEphemerisFile.cpp): header keywords,
+    # seconds from ScenarioEpoch (UTC of the first point), states in DistanceUnit
+    text = HEAD + f"""Create Propagator P
+Create EphemerisFile E
+E.Spacecraft = Sat
+E.FileFormat = STK-TimePosVel
+E.DistanceUnit = {unit}
+BeginMissionSequence
+Propagate P(Sat) {{Sat.ElapsedSecs = 600}}
+"""
+    result = run(text, tmp_path)
+    lines = (tmp_path / "E.e").read_text().splitlines()
+    assert lines[0] == "stk.v.10.0" and "BEGIN Ephemeris" in lines and lines[-1] == "END Ephemeris"
+    head = dict(ln.split(None, 1) for ln in lines[3:10])
+    assert head["ScenarioEpoch"].strip() == "01 Jan 2020 00:00:00.000"
+    assert (head["CentralBody"].strip(), head["CoordinateSystem"].strip()) == ("Earth", "J2000")
+    assert head["DistanceUnit"].strip() == unit
+    rows = np.array([[float(x) for x in ln.split()] for ln in lines[lines.index("EphemerisTimePosVel") + 2:-2]])
+    assert int(head["NumberOfEphemerisPoints"]) == len(rows) and rows[0, 0] == 0.0
+    assert rows[-1, 0] == pytest.approx(600.0, abs=1e-5)  # TDB steps seen as UTC seconds
+    assert np.allclose(rows[-1, 1:] / scale, result["spacecraft"]["Sat"]["state"], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("model", ["MSISE90", "JacchiaRoberts", "Exponential"])
+def test_a_gmat_atmosphere_model_is_refused_not_silently_dropped(model):
+    # GMAT turns drag on with FM.Drag.AtmosphereModel; missionseq does not model drag
+    from missionseq.lang.diagnostics import ScriptError
+
+    with pytest.raises(ScriptError) as e:
+        check(parse_text(f"Create ForceModel FM;\nFM.Drag.AtmosphereModel = {model};\nBeginMissionSequence;\n",
+                         "drag.mission"))
+    d = e.value.diagnostics[0]
+    assert d.code == "E118" and d.span.line == 2 and model in d.message
+
+
+@pytest.mark.parametrize("line", ["FM.RelativisticCorrection = On", "FM.GravityField.Earth.TideModel = 'Solid'"])
+def test_unmodelled_force_terms_are_refused(line):
+    from missionseq.lang.diagnostics import ScriptError
+
+    assert check(parse_text("Create ForceModel FM;\nFM.RelativisticCorrection = Off;\n"
+                            "FM.GravityField.Earth.TideModel = 'None';\nBeginMissionSequence;\n", "ok.mission"))
+    with pytest.raises(ScriptError) as e:
+        check(parse_text(f"Create ForceModel FM;\n{line};\nBeginMissionSequence;\n", "f.mission"))
+    assert e.value.diagnostics[0].code == "E118" and e.value.diagnostics[0].span.line == 2
+
+
+def test_a_dateformat_without_an_epoch_keeps_gmats_default_epoch(tmp_path):
+    # GMAT's default epoch is 21545 TAIModJulian = 01 Jan 2000 11:59:28.000 UTC, also after
+    # Sat.DateFormat = UTCGregorian (GMAT's Ex_LCROSSTrajectory does this)
+    text = """Create Spacecraft Sat
+Sat.DateFormat = UTCGregorian
+Create String e
+BeginMissionSequence
+e = Sat.Epoch
+"""
+    assert run(text, tmp_path)["variables"]["e"] == "01 Jan 2000 11:59:28.000"
