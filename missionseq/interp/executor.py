@@ -112,7 +112,11 @@ class Executor:
     def _check_finite(self, s) -> None:
         """A command that left a spacecraft's epoch, state, mass or coefficients NaN or infinite fails
         here, at that command (GMAT would go on with garbage; a run never reports it as completed)."""
-        for name, sc in self.world.spacecraft.items():
+        names = self._touched(s)
+        for name in names:
+            sc = self.world.spacecraft.get(name)
+            if sc is None:
+                continue
             rv = np.asarray(sc.rv, dtype=float)
             if np.isfinite(rv).all() and np.isfinite(sc.epoch) and np.isfinite(sc.dry_mass) \
                     and all(np.isfinite(t.fuel_mass) for t in sc.tanks.values()) \
@@ -126,6 +130,25 @@ class Executor:
             raise RunError("R111", f"{type(s).__name__} left {name} with non-finite values: {', '.join(bad)}",
                            s.span, "an overflow (a value beyond 1.8e308) or an undefined operation such as "
                                    "0/0 or inf - inf produced it")
+
+    def _touched(self, s) -> list:
+        """The spacecraft command ``s`` can change (all of them for a command not listed here)."""
+        match s:
+            case A.Propagate():
+                return [n.parts[0] for g in s.groups for n in g.spacecraft]
+            case A.Maneuver():
+                return [s.spacecraft.parts[0]]
+            case A.Assign() | A.Vary():
+                target = s.target.func if isinstance(s.target, A.Call) else s.target
+                ref = self.checked.refs.get(target)
+                owner = s.target.parts[0] if isinstance(s.target, A.Name) else None
+                if ref is None:
+                    return [owner] if owner in self.world.spacecraft else []
+                return [ref.owner] if ref.owner in self.world.spacecraft else []
+            case (A.Achieve() | A.Minimize() | A.NonlinearConstraint() | A.Report() | A.Toggle()
+                  | A.FiniteBurnToggle() | A.OtherCommand() | A.Stop()):
+                return []
+        return list(self.world.spacecraft)
 
     def value(self, e, world=None):
         return self.compiler.value(e, world or self.world)
