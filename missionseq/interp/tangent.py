@@ -494,8 +494,10 @@ class Tangent:
         tf = float(out.t)
         lead = self.sc.get(names[0])
         tau0 = lead.V[7].copy() if lead is not None else np.zeros(n)
-        F0 = _rates(run, t0, states0, masses0)
-        Ff = _rates(run, tf, np.asarray(out.states, dtype=float), np.asarray(out.masses, dtype=float))
+        # the state rates at the start and at the stop: only where a moving start epoch or stop
+        # time needs them (each is a call of the compiled right-hand side from Python)
+        F0 = _rates(run, t0, states0, masses0) if np.any(tau0) else None
+        rates_f = _LazyRates(run, tf, out)
         b0 = self._body_rate(central, t0) if np.any(tau0) else None
         dyf, masks = [], []
         for i, nm in enumerate(names):
@@ -511,21 +513,21 @@ class Tangent:
             y = p["phi"][i] @ dy0 + self._parameter_term(nm, p["keys"][i], p["sp"][i], mask)
             dyf.append(y)
             masks.append(mask)
-        dtf, dmask = self._stop_time(p, event, tf, t0, tau0, out, Ff, dyf, masks, run)
+        dtf, dmask = self._stop_time(p, event, tf, t0, tau0, out, rates_f, dyf, masks, run)
         bf = self._body_rate(central, tf) if np.any(dtf) else None
         for i, nm in enumerate(names):
             if nm not in self.sc and not np.any(dmask) and not np.any(masks[i]):
                 continue
             y = dyf[i]
             if np.any(dtf):
-                y = y + np.outer(Ff[i], dtf)
+                y = y + np.outer(rates_f()[i], dtf)
                 y[:6] += np.outer(bf, dtf)
             M = np.empty((8, n), dtype=bool)
             M[:7] = masks[i] | dmask
             M[7] = dmask
             self.sc[nm] = SCTangent(np.vstack([y, dtf[None, :]]), M)
 
-    def _stop_time(self, p, event, tf, t0, tau0, out, Ff, dyf, masks, run):
+    def _stop_time(self, p, event, tf, t0, tau0, out, rates_f, dyf, masks, run):
         """``(dt_f (n,), pattern)`` of the stop that ended the propagation."""
         n = self.n
         stops = p["stops"]
@@ -536,6 +538,7 @@ class Tangent:
             target = next((r for st, ref, v, r in stops if ref.label == event.name), None)
             yf = np.concatenate([np.asarray(out.states[i], dtype=float), [float(out.masses[i])]])
             gy, gt = _event_partials(event, tf, yf)
+            Ff = rates_f()
             den = float(gy @ Ff[i] + gt)
             scale = float(np.abs(gy) @ np.abs(Ff[i]) + abs(gt))
             if not np.isfinite(den) or abs(den) <= 1e-10 * max(scale, 1e-300):
@@ -622,6 +625,19 @@ def _comparisons(c) -> list:
     if isinstance(c, A.Logical):
         return _comparisons(c.left) + _comparisons(c.right)
     return [c] if isinstance(c, A.Compare) else []
+
+
+class _LazyRates:
+    """The state rates (nsc, 7) at the stop of a run, computed on first use."""
+
+    def __init__(self, run, t: float, out) -> None:
+        self.run, self.t, self.out, self.value = run, t, out, None
+
+    def __call__(self) -> np.ndarray:
+        if self.value is None:
+            self.value = _rates(self.run, self.t, np.asarray(self.out.states, dtype=float),
+                                np.asarray(self.out.masses, dtype=float))
+        return self.value
 
 
 def _rates(run, t: float, states: np.ndarray, masses: np.ndarray) -> np.ndarray:
