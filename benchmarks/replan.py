@@ -80,10 +80,8 @@ def replan(work: Path, d: np.ndarray, method: str, tag: str) -> dict:
     path.write_text(SCRIPT.format(method=method, d=[float(v) for v in d]))
     results = missionseq.load(path).run(out=work / f"out_{tag}")
     (entry,) = results["solvers"]
+    # the solver's passes (tangent passes with exact derivatives) plus any finite-difference fallback's
     passes = entry["function_evaluations"] + entry.get("fallback_passes", 0)
-    if entry.get("derivatives") == "stm":
-        passes = entry.get("stm_passes", 0) + entry.get("fallback_passes", 0) + max(
-            entry["function_evaluations"] - entry.get("stm_passes", 0), 0)
     corrections = max(entry["iterations"] - 1, 1)
     return {"method": method, "converged": bool(entry["converged"]), "wall_s": float(entry["wall_s"]),
             "iterations": int(entry["iterations"]), "passes": int(passes),

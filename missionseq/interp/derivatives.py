@@ -117,7 +117,7 @@ def recognise(ex, s: A.SolverBlock) -> Plan:
                 if ref.kind != "sc":
                     raise NotDifferentiable(f"{st.span}: a Propagate stops on {ref.label}")
                 info = SPACECRAFT_PARAMETERS.get(ref.name)
-                if ref.name in ("DryMass",) or (info is not None and info.unit == "kg" and ref.name != "TotalMass"):
+                if info is not None and info.unit == "kg" and ref.name != "TotalMass":  # DryMass: not integrated
                     raise NotDifferentiable(f"{st.span}: a Propagate stops on {ref.label}")
         elif isinstance(c, (A.IfBlock, A.WhileBlock, A.ForBlock, A.ScriptBlock) + _INERT):
             continue
@@ -156,7 +156,6 @@ class AnalyticDerivatives:
         self._cache: tuple[bytes, object, Tangent | None] | None = None
         self._fd: dict[bytes, np.ndarray] = {}
         self._patterns: dict = {}
-        self._objective_pattern = None
 
     @property
     def perturbation(self) -> np.ndarray | None:
@@ -182,18 +181,13 @@ class AnalyticDerivatives:
             for node, m in tangent.masks.items():
                 old = self._patterns.get(node)
                 self._patterns[node] = m.copy() if old is None else (old | m)
-            if tangent.objective_mask is not None:
-                om = self._objective_pattern
-                self._objective_pattern = tangent.objective_mask.copy() if om is None else (om | tangent.objective_mask)
         self._cache = (key, p, tangent)
         return p
 
     def _warn(self, exc: Exception) -> None:
         self.fallbacks += 1
-        text = (f"{self.s.span}: warning[W404]: {self.s.kind} {self.s.label or self.s.solver}: the derivative "
-                f"is undefined at this point ({exc}); finite differences are used for this step")
-        if text not in self.ex.ctx.warnings:
-            self.ex.ctx.warnings.append(text)
+        self._warn_text(f"the derivative is undefined at this point ({exc}); finite differences are used "
+                        "for this step")
 
     def _tangent(self, x) -> Tangent | None:
         self.evaluate(x)
@@ -206,26 +200,32 @@ class AnalyticDerivatives:
         return np.array(vals, dtype=float)
 
     def _finite_difference(self, x, achieves, constraints, objective: bool) -> np.ndarray:
-        """Forward differences (rows: achieves, constraints, [objective]) with the Vary
-        perturbations, stepping inward at an upper bound."""
+        """Forward differences (rows: achieves, constraints, [objective]) in user units, by the
+        solvers' own rule (:func:`~missionseq.solvers.finite_difference.finite_difference_jacobian`:
+        the Vary perturbations in scaled variables, GMAT's side flip at a bound)."""
+        from missionseq.solvers.finite_difference import finite_difference_jacobian
+        from missionseq.solvers.variables import scale_variables
+
         x = np.asarray(x, dtype=float)
         key = x.tobytes() + bytes(str((len(achieves), len(constraints), objective)), "ascii")
         if key in self._fd:
             return self._fd[key]
+        sv = scale_variables(self.specs)
         f0 = self._values(self._cache[1], achieves, constraints, objective)
-        cols = []
-        for j, sp in enumerate(self.specs or []):
-            h = abs(sp.perturbation) or 1e-6
-            if x[j] + h > sp.upper:
-                h = -h
-            xp = x.copy()
-            xp[j] += h
-            p = self.run_pass(xp, True)
+
+        def values(s):
             self.fd_passes += 1
-            cols.append((self._values(p, achieves, constraints, objective) - f0) / h)
-        J = np.column_stack(cols) if cols else np.zeros((f0.size, 0))
+            return self._values(self.run_pass(sv.to_user(s), True), achieves, constraints, objective)
+        J = sv.jacobian_to_user(finite_difference_jacobian(values, sv.to_scaled(x), f0, sv, "ForwardDifference",
+                                                           self._warn_text))
         self._fd = {key: J}
         return J
+
+    def _warn_text(self, text: str) -> None:
+        """Warning W404 (once per text): a finite-difference step of this block."""
+        line = f"{self.s.span}: warning[W404]: {self.s.kind} {self.s.label or self.s.solver}: {text}"
+        if line not in self.ex.ctx.warnings:
+            self.ex.ctx.warnings.append(line)
 
     def jacobian(self, achieves: list, sparse: bool = False):
         """``jacobian(x) -> (m, n)``: d(achieved - desired)/dx of ``achieves``; a
@@ -248,6 +248,10 @@ class AnalyticDerivatives:
         values at those positions (a structural nonzero outside it — a pass whose branches changed
         the pattern — is warned about once and left out)."""
         n = len(self.plan.varies)
+        inside = None
+        if structure is not None:
+            inside = np.zeros((len(constraints), n), dtype=bool)
+            inside[structure] = True
 
         def grad(x):
             t = self._tangent(x)
@@ -259,8 +263,6 @@ class AnalyticDerivatives:
                 gf = t.objective if (has_objective and t.objective is not None) else np.zeros(n)
                 jg = np.array([t.rows[c] for c in constraints]).reshape(len(constraints), n)
                 if structure is not None:
-                    inside = np.zeros((len(constraints), n), dtype=bool)
-                    inside[structure] = True
                     masks = np.array([t.masks[c] for c in constraints]).reshape(len(constraints), n)
                     if np.any(masks & ~inside & (jg != 0.0)):
                         self._structure_warning()
@@ -270,7 +272,7 @@ class AnalyticDerivatives:
         return grad
 
     def _structure_warning(self) -> None:
-        text = (f"{self.s.span}: warning[W404]: {self.s.kind} {self.s.label or self.s.solver}: a pass depends on "
+        text = (f"{self.s.span}: warning[W405]: {self.s.kind} {self.s.label or self.s.solver}: a pass depends on "
                 "Vary values outside the Jacobian structure found at the initial guess (a branch changed); "
                 "those derivatives are left out of IPOPT's sparse Jacobian")
         if text not in self.ex.ctx.warnings:

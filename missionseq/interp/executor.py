@@ -135,7 +135,10 @@ class Executor:
         """The spacecraft command ``s`` can change (all of them for a command not listed here)."""
         match s:
             case A.Propagate():
-                return [n.parts[0] for g in s.groups for n in g.spacecraft]
+                names = [n.parts[0] for g in s.groups for n in g.spacecraft]
+                if all(n in self.world.spacecraft for n in names):
+                    return names
+                return list(self.world.spacecraft)  # a Formation: its members
             case A.Maneuver():
                 return [s.spacecraft.parts[0]]
             case A.Assign() | A.Vary():

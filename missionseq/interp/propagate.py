@@ -478,11 +478,8 @@ class PropagationService:
         cs = str(self.ex.res.get(thruster, "CoordinateSystem"))
         if cs == "Local":
             return np.eye(3)
-        maps = self.__dict__.setdefault("_direction_maps", {})
-        if cs not in maps:  # inertial axes only (R313 otherwise): the rotation does not change
-            maps[cs] = np.column_stack([self.ex.frames.inertial_thrust_direction(e, sc.epoch, cs)
-                                        for e in np.eye(3)])
-        return maps[cs]
+        # constant axes are memoized by the frame service; other inertial axes are evaluated at the epoch
+        return np.column_stack([self.ex.frames.inertial_thrust_direction(e, sc.epoch, cs) for e in np.eye(3)])
 
     def _power_w(self, sc) -> float:
         power = self._power.get(sc.name)

@@ -87,7 +87,7 @@ class Tangent:
         self.arr: dict[tuple[str, int], Row] = {}
         self.fld: dict[tuple[str, str], Row] = {}
         self.thruster: dict[str, str] = {}  # hardware key -> thruster resource name
-        self.origin: dict[str, np.ndarray] = {}  # epoch row at the start of the spacecraft's last Propagate
+        self.origin: dict[str, Row] = {}  # epoch row at the start of the spacecraft's last Propagate
         self.rows: dict = {}
         self.masks: dict = {}
         self.objective: np.ndarray | None = None
@@ -322,7 +322,7 @@ class Tangent:
         else:
             self.sc[dst] = T.copy()
         if src in self.origin:
-            self.origin[dst] = self.origin[src].copy()
+            self.origin[dst] = Row(self.origin[src].v.copy(), self.origin[src].m.copy())
         sp, dp = hardware_key(src, ""), hardware_key(dst, "")
         for key in [k for k in self.fld if k[0].startswith(dp)]:
             del self.fld[key]
@@ -406,7 +406,7 @@ class Tangent:
         for nm in names:
             T = self.sc.get(nm)
             if T is not None:
-                self.origin[nm] = T.V[7].copy()
+                self.origin[nm] = Row(T.V[7].copy(), T.M[7].copy())
             else:
                 self.origin.pop(nm, None)
         self._pending = {"stmt": c, "names": names, "stops": stops,

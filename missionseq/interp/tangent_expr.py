@@ -233,18 +233,21 @@ class ExprDiff:
         if name.endswith("Gregorian") or name in ("DryMass", "Cr", "Cd", "SRPArea", "DragArea"):
             return None
         if name in ELAPSED:
-            origin = self.t.origin.get(ref.owner)
-            tau = T.V[7] if origin is None else T.V[7] - origin
-            return Row(tau / ELAPSED[name], T.M[7].copy())
+            origin = self.t.origin.get(ref.owner)  # the epoch row where the last Propagate started
+            if origin is None:
+                return Row(T.V[7] / ELAPSED[name], T.M[7].copy())
+            return Row((T.V[7] - origin.v) / ELAPSED[name], T.M[7] | origin.m)
         # any other orbit parameter: central differences in the state and epoch
         f = self.ex.compiler.expr(e)
-        w = self.ex.world
-        angle = name in ANGLES
-        rv, t0 = sc.rv.copy(), float(sc.epoch)
-        f0 = float(value)
+        grad = self._state_gradient(sc, T, lambda: _f(f(self.ex.world)), float(value), name in ANGLES)
+        return Row(grad[:6] @ T.V[:6] + grad[6] * T.V[7], T.M[:6].any(axis=0) | T.M[7])
 
-        def val() -> float:
-            return _f(f(w))
+    @staticmethod
+    def _state_gradient(sc, T, val, f0: float, angle: bool = False) -> np.ndarray:
+        """d value / d [x y z vx vy vz t] (7,) of ``val()`` (a read of the world) by central
+        differences in ``sc``'s state and epoch, only in the components whose tangent ``T`` is
+        nonzero (the others would multiply zero)."""
+        rv, t0 = sc.rv.copy(), float(sc.epoch)
         grad = np.zeros(7)
         try:
             for k in range(6):
@@ -264,7 +267,7 @@ class ExprDiff:
                 grad[6] = central(at_t, f0, EPOCH_STEP_S, angle)
         finally:
             sc.rv, sc.epoch = rv, t0
-        return Row(grad[:6] @ T.V[:6] + grad[6] * T.V[7], T.M[:6].any(axis=0) | T.M[7])
+        return grad
 
     # -- interior nodes -----------------------------------------------------------------------
     def _binary(self, e: A.Binary):
@@ -433,31 +436,11 @@ class ExprDiff:
         def val() -> float:
             return _f(f(w))
         if key[0] == "sc":
-            sc = w.spacecraft[key[1]]
-            rv, t0 = sc.rv.copy(), float(sc.epoch)
-            terms = []
-            try:
-                for k in range(6):
-                    if not np.any(row.V[k]):
-                        continue
-
-                    def at(dd, k=k):
-                        sc.rv = rv.copy()
-                        sc.rv[k] += dd
-                        return val()
-                    terms.append((central(at, f0, state_step(rv, k)), Row(row.V[k], row.M[k])))
-                sc.rv = rv
-                if np.any(row.V[7]):
-                    def at_t(dd):
-                        sc.epoch = t0 + dd
-                        return val()
-                    terms.append((central(at_t, f0, EPOCH_STEP_S), Row(row.V[7], row.M[7])))
-            finally:
-                sc.rv, sc.epoch = rv, t0
-            return terms
+            grad = self._state_gradient(w.spacecraft[key[1]], row, val, f0)
+            comps = [(k, k) for k in range(6)] + [(6, 7)]  # (gradient index, tangent row)
+            return [(grad[g], Row(row.V[k], row.M[k])) for g, k in comps if np.any(row.M[k])]
         if key[0] == "array":
             arr = w.arrays[key[1]]
-            flat = arr.reshape(-1, order="F")
             r, c = np.unravel_index(key[2], arr.shape, order="F")
             v0 = float(arr[r, c])
 
@@ -468,7 +451,6 @@ class ExprDiff:
                 g = central(at_a, f0, REL_STEP * max(abs(v0), 1.0))
             finally:
                 arr[r, c] = v0
-            del flat
             return [(g, row)]
         store, k = (w.variables, key[1]) if key[0] == "var" else (w.fields, (key[1], key[2]))
         v0 = float(store[k])
