@@ -307,7 +307,11 @@ def test_dense_conditioning_is_the_svd_of_the_weighted_equilibrated_jacobian():
     b = b / np.linalg.norm(b, axis=1)[:, None]
     b = b / np.linalg.norm(b, axis=0)[None, :]
     s = np.linalg.svd(b, compute_uv=False)
-    np.testing.assert_allclose([cond["sigma_max"], cond["sigma_min"]], [s[0], s[-1]], rtol=1e-6)
+    np.testing.assert_allclose(cond["sigma_max"], s[0], rtol=1e-6)
+    # an SVD is backward stable: each singular value is exact to a few eps * sigma_max in absolute
+    # terms, so sigma_min (4.5e-11 here, condition 3e10) carries only ~1e-5 relative accuracy and
+    # two LAPACK builds differ by 2e-6 of it; compare it to that attainable accuracy
+    np.testing.assert_allclose(cond["sigma_min"], s[-1], rtol=0, atol=16 * np.finfo(float).eps * s[0])
     assert cond["rank_tolerance"] == 1e-14 and cond["shape"] == [10, 10] and cond["estimated"] is False
 
 
