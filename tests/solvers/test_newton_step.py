@@ -466,7 +466,9 @@ def test_finite_differences_reduced_to_a_structure():
     full = solve(circle_line, vs, np.full(2, 1e-10), jacobian_structure=([0, 0, 1, 1], [0, 1, 0, 1]))
     plain = solve(circle_line, vs, np.full(2, 1e-10))
     assert full.success and sp.issparse(full.jacobian) and full.nit == plain.nit
-    np.testing.assert_allclose(full.jacobian.toarray(), plain.jacobian, rtol=0, atol=0)
+    # the sparse and dense steps round differently (by ~1e-16 in the iterate, LAPACK-build
+    # dependent), so the final finite differences agree to their rounding (~1e-11), not bit for bit
+    np.testing.assert_allclose(full.jacobian.toarray(), plain.jacobian, rtol=1e-10, atol=0)
     partial = solve(circle_line, vs, np.full(2, 1e-10), jacobian_structure=([0, 0, 1], [0, 1, 1]),
                     max_iterations=60)
     assert partial.success
