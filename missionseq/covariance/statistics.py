@@ -81,15 +81,14 @@ def normal_intervals(Y: NDArray[np.float64], level: float = 0.95) -> dict[str, I
     return {"sigma": chi2_sigma_interval(np.sum(D * D, axis=0), n, level), "delta": satterthwaite_delta_interval(D, level)}
 
 
-def bootstrap_intervals(
-    Y: NDArray[np.float64], *, ddof: int, seed: int, resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95
-) -> dict[str, Interval]:
-    """Percentile bootstrap intervals for each sigma and for ``sqrt(trace)``; reproducible from
-    ``seed`` (drawn from its own stream, independent of the samples' streams)."""
+def bootstrap_sigmas(
+    Y: NDArray[np.float64], *, ddof: int, seed: int, resamples: int = BOOTSTRAP_RESAMPLES
+) -> NDArray[np.float64]:
+    """The standard deviation of every component in each of ``resamples`` bootstrap resamples of
+    the rows of ``Y`` (n, m): shape ``(resamples, m)``. Reproducible from ``seed`` (drawn from its
+    own stream, independent of the samples' streams); the same resamples for every caller with the
+    same ``seed``, so statistics computed from them are paired."""
     n, m = Y.shape
-    if n < 2:
-        nan = np.full(m, np.nan)
-        return {"sigma": Interval(nan, nan), "delta": Interval(np.array(np.nan), np.array(np.nan))}
     rng = np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(2**32 - 1, 0xB007)))
     sig = np.empty((resamples, m))
     batch = max(1, 2_000_000 // max(n * m, 1))
@@ -99,11 +98,28 @@ def bootstrap_intervals(
         Z = Y[idx]  # (b, n, m)
         Zc = Z - Z.mean(axis=1, keepdims=True)
         sig[b0:b1] = np.sqrt(np.sum(Zc * Zc, axis=1) / (n - ddof))
-    delta = np.sqrt(np.sum(sig**2, axis=1))
+    return sig
+
+
+def percentile_interval(values: NDArray[np.float64], level: float = 0.95, axis: int = 0) -> Interval:
+    """Percentile interval of bootstrap replicates along ``axis``."""
     a = 100 * (1.0 - level) / 2
-    lo, hi = np.percentile(sig, [a, 100 - a], axis=0)
-    dlo, dhi = np.percentile(delta, [a, 100 - a])
-    return {"sigma": Interval(lo, hi), "delta": Interval(np.array(dlo), np.array(dhi))}
+    lo, hi = np.percentile(values, [a, 100 - a], axis=axis)
+    return Interval(np.asarray(lo), np.asarray(hi))
+
+
+def bootstrap_intervals(
+    Y: NDArray[np.float64], *, ddof: int, seed: int, resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95
+) -> dict[str, Interval]:
+    """Percentile bootstrap intervals for each sigma and for ``sqrt(trace)``; reproducible from
+    ``seed`` (see :func:`bootstrap_sigmas`)."""
+    n, m = Y.shape
+    if n < 2:
+        nan = np.full(m, np.nan)
+        return {"sigma": Interval(nan, nan), "delta": Interval(np.array(np.nan), np.array(np.nan))}
+    sig = bootstrap_sigmas(Y, ddof=ddof, seed=seed, resamples=resamples)
+    delta = np.sqrt(np.sum(sig**2, axis=1))
+    return {"sigma": percentile_interval(sig, level), "delta": percentile_interval(delta, level)}
 
 
 def running_sigma(Y: NDArray[np.float64], ddof: int = 1, level: float = 0.95) -> tuple[

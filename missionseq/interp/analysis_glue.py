@@ -305,6 +305,12 @@ def run_analyze_block(ex, s: A.AnalyzeBlock) -> None:
         for w in r.warnings:
             ex.ctx.warnings.append(f"{m.span}: warning[W602]: Analyze {run_label} {name}: {w}")
     text = _tables(run_label, results, items, sizes, names)
+    comparisons, comp_text = _compare(results, items, sizes, run_label)
+    for c in comparisons:  # on the Monte Carlo's run.json entry
+        next(e for e in reversed(ex.ctx.analysis_results)
+             if e["label"] == run_label and e["resource"] == c["monte_carlo"]).setdefault("comparison", []).append(c)
+    if comp_text:
+        text += "\n" + comp_text + "\n"
     _report(ex, s, text)
     if not ex.ctx.quiet:
         print(text, file=sys.stdout, flush=True)
@@ -402,18 +408,47 @@ def _entry(ex, run_label, block, name, r, wall, names, sc_name, epoch, mean, P, 
 
 
 def _groups(items: list[OutputItem], sizes: list[int], names: list[str]):
-    """(title, components, column names, scale, unit): one group per burn (m/s), one for the rest."""
+    """(title, components, column names, scale, unit): one group per burn (m/s) and per vector
+    output (an Array or a vector expression: its |delta| is the square root of its trace), one for
+    the scalar rest."""
     groups, rest, start = [], [], 0
     for it, n in zip(items, sizes):
         comps = list(range(start, start + n))
         if it.kind == "burn":
             groups.append((f"{it.text} ΔV 1-sigma", comps, ["V1", "V2", "V3"], 1e3, "m/s"))
+        elif n > 1:
+            groups.append((f"{it.text} 1-sigma", comps, [names[i] for i in comps], 1.0, "script units"))
         else:
             rest += comps
         start += n
     if rest:
         groups.append(("outputs 1-sigma", rest, [names[i] for i in rest], 1.0, "script units"))
     return groups
+
+
+def _comparison_groups(items: list[OutputItem], sizes: list[int]):
+    """(name, components, scale, unit) of every output on its own: a burn (m/s), a vector, a scalar."""
+    groups, start = [], 0
+    for it, n in zip(items, sizes):
+        groups.append((it.text, list(range(start, start + n)), *((1e3, "m/s") if it.kind == "burn" else (1.0, ""))))
+        start += n
+    return groups
+
+
+def _compare(results: dict, items, sizes, run_label: str) -> tuple[list[dict], str]:
+    """The UT/LC-against-MC comparison of a block (``[]`` and no text without an MC and another method)."""
+    from missionseq.covariance.comparison import compare_with_monte_carlo, comparison_table
+
+    groups = _comparison_groups(items, sizes)
+    comps = compare_with_monte_carlo(results, [(g[0], g[1]) for g in groups])
+    if not comps:
+        return [], ""
+    scales = {g[0]: (g[2], g[3]) for g in groups}
+    for c in comps:
+        c["scale"], c["unit"] = scales[c["group"]]
+    return comps, comparison_table(comps, scales=scales,
+                                   title=f"Analyze {run_label}: each method against Monte Carlo "
+                                         "(|delta| = sqrt of the trace; intervals: bootstrap over the MC samples)")
 
 
 def _tables(run_label: str, results: dict, items, sizes, names) -> str:

@@ -157,7 +157,17 @@ def test_linear_run_writes_table_plots_and_input_description(linear):
     out, results = linear
     table = (out / "run" / "RF.txt").read_text()
     assert "Analyze blk: outputs 1-sigma" in table and "95% CI" in table
-    row = next(ln for ln in table.splitlines() if ln.startswith("UT "))
+    # the Array output is a vector group with its own |delta|, and every output is compared with MC
+    assert "Analyze blk: A 1-sigma" in table and "each method against Monte Carlo" in table
+    mc = _by_method(results)["MonteCarlo"]
+    assert [c["group"] for c in mc["comparison"]] == ["x1", "x2", "A"]
+    a = mc["comparison"][2]
+    assert a["components"] == [2, 3] and a["mc_delta"] == pytest.approx(math.hypot(*mc["sigma"][2:4]))
+    # linear outputs: UT and LC are both exact, so neither is closer in any resample
+    assert all(abs(p["difference"]) < 1e-9 * c["mc_delta"] and not p["significant"]
+               for c in mc["comparison"] for p in c["pairs"])
+    scalars = table[table.index("Analyze blk: outputs 1-sigma"):]
+    row = next(ln for ln in scalars.splitlines() if ln.startswith("UT "))
     assert f"{math.sqrt(6.0):.6f}" in row  # sigma x1 = sqrt(4*1 + 1e6*2e-6)
     for kind in ("inputs", "outputs", "mc_convergence"):
         assert (out / "run" / f"blk_{kind}.png").stat().st_size > 10_000
@@ -185,6 +195,15 @@ def test_quadratic_body_known_moments(tmp_path):
     mc = by["MonteCarlo"]
     assert abs(mc["mean"][0] - s2) < 4 * math.sqrt(2 * s2**2 / 2000)
     assert mc["ci95"]["sigma"]["lo"][0] < math.sqrt(2) * s2 < mc["ci95"]["sigma"]["hi"][0]
+    # the block's comparison (on the MC entry): UT is exact, LC sees the slope h, so UT is closer,
+    # significantly, by |sigma_LC - sigma_MC| - |sigma_UT - sigma_MC|
+    (c,) = mc["comparison"]
+    assert c["group"] == "q" and c["samples"] == 2000 and c["mc_delta"] == pytest.approx(mc["sigma"][0])
+    (p,) = c["pairs"]
+    assert (p["closer"], p["farther"], p["significant"]) == ("UT", "LC", True) and p["ci"][0] > 0
+    err = {k: abs(math.sqrt(by[t]["cov"][0][0]) - mc["sigma"][0]) for k, t in
+           (("UT", "UnscentedTransform"), ("LC", "LinearCovariance"))}
+    assert p["difference"] == pytest.approx(err["LC"] - err["UT"], rel=1e-9)
 
 
 def test_paper_weights_indefinite_output_is_detected_and_reported(tmp_path):
