@@ -5,7 +5,7 @@
     python benchmarks/pass_overhead.py --repeat 5      # more timed re-plans (median reported)
     python benchmarks/pass_overhead.py --repo DIR      # time another checkout (e.g. an older commit)
 
-The body timed is ``missions/lunar_cubesat/planner.inc`` (166 Vary, 102 Achieve; 47 Propagates,
+The body timed is ``missions/lunar_cubesat/planner.inc`` (168 Vary, 102 Achieve; 47 Propagates,
 burn directions, node epochs), run by ``transfer.mission``. The converged design re-solves in one
 pass, so the re-plan timed is a copy of the mission (in a temporary folder) whose initial guess
 ``PreAz_0`` is nudged by ``--nudge`` rad: the DifferentialCorrector then takes a finite-difference

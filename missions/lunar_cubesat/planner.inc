@@ -90,6 +90,8 @@ Target 'Multiple shooting' DC {SolveMode = Solve, ExitMode = SaveAndContinue};
    Vary DC(El42 = El42_0, {Perturbation = 1e-7, MultiplicativeScaleFactor = 5});
    Vary DC(Az43 = Az43_0, {Perturbation = 1e-7, MultiplicativeScaleFactor = 5});
    Vary DC(El43 = El43_0, {Perturbation = 1e-7, MultiplicativeScaleFactor = 5});
+   Vary DC(LongAzOffset = 0, {Perturbation = 1e-7, MultiplicativeScaleFactor = 5});
+   Vary DC(LongElOffset = 0, {Perturbation = 1e-7, MultiplicativeScaleFactor = 5});
    Vary DC(N00.X, {Perturbation = 0.001, MultiplicativeScaleFactor = 0.0001});
    Vary DC(N00.Y, {Perturbation = 0.001, MultiplicativeScaleFactor = 0.0001});
    Vary DC(N00.Z, {Perturbation = 0.001, MultiplicativeScaleFactor = 0.0001});
@@ -192,6 +194,79 @@ Target 'Multiple shooting' DC {SolveMode = Solve, ExitMode = SaveAndContinue};
    % corrector sees no effect of that Vary and leaves it alone
    If FixArrival == 1
       ArrShift = ArrShift_0;
+   EndIf;
+
+   % the paper's black box (ReplanSet = 1, blackbox_paper.inc): only the first two burns are
+   % re-planned -- the pre-flyby burn (PreDur, PreAz, PreEl), the long burn's start and end (TS1,
+   % TE1) and one offset of its whole direction profile (LongAzOffset, LongElOffset added to every
+   % segment's designed angles); the approach burn and the segment shapes are held at the design,
+   % so the corrector sees no effect of their Vary and leaves them alone. ReplanSet = 0 (the full
+   % re-plan, the transfer): the offsets have no effect instead.
+   If ReplanSet == 1
+      Az04 = Az04_0 + LongAzOffset;
+      El04 = El04_0 + LongElOffset;
+      Az05 = Az05_0 + LongAzOffset;
+      El05 = El05_0 + LongElOffset;
+      Az06 = Az06_0 + LongAzOffset;
+      El06 = El06_0 + LongElOffset;
+      Az07 = Az07_0 + LongAzOffset;
+      El07 = El07_0 + LongElOffset;
+      Az08 = Az08_0 + LongAzOffset;
+      El08 = El08_0 + LongElOffset;
+      Az09 = Az09_0 + LongAzOffset;
+      El09 = El09_0 + LongElOffset;
+      Az10 = Az10_0 + LongAzOffset;
+      El10 = El10_0 + LongElOffset;
+      Az11 = Az11_0 + LongAzOffset;
+      El11 = El11_0 + LongElOffset;
+      Az12 = Az12_0 + LongAzOffset;
+      El12 = El12_0 + LongElOffset;
+      Az13 = Az13_0 + LongAzOffset;
+      El13 = El13_0 + LongElOffset;
+      Az14 = Az14_0 + LongAzOffset;
+      El14 = El14_0 + LongElOffset;
+      Az15 = Az15_0 + LongAzOffset;
+      El15 = El15_0 + LongElOffset;
+      Az16 = Az16_0 + LongAzOffset;
+      El16 = El16_0 + LongElOffset;
+      Az17 = Az17_0 + LongAzOffset;
+      El17 = El17_0 + LongElOffset;
+      Az18 = Az18_0 + LongAzOffset;
+      El18 = El18_0 + LongElOffset;
+      Az19 = Az19_0 + LongAzOffset;
+      El19 = El19_0 + LongElOffset;
+      Az20 = Az20_0 + LongAzOffset;
+      El20 = El20_0 + LongElOffset;
+      Az21 = Az21_0 + LongAzOffset;
+      El21 = El21_0 + LongElOffset;
+      Az22 = Az22_0 + LongAzOffset;
+      El22 = El22_0 + LongElOffset;
+      Az23 = Az23_0 + LongAzOffset;
+      El23 = El23_0 + LongElOffset;
+      Az24 = Az24_0 + LongAzOffset;
+      El24 = El24_0 + LongElOffset;
+      Az25 = Az25_0 + LongAzOffset;
+      El25 = El25_0 + LongElOffset;
+      Az26 = Az26_0 + LongAzOffset;
+      El26 = El26_0 + LongElOffset;
+      Az27 = Az27_0 + LongAzOffset;
+      El27 = El27_0 + LongElOffset;
+      Az28 = Az28_0 + LongAzOffset;
+      El28 = El28_0 + LongElOffset;
+      Az29 = Az29_0 + LongAzOffset;
+      El29 = El29_0 + LongElOffset;
+      Az30 = Az30_0 + LongAzOffset;
+      El30 = El30_0 + LongElOffset;
+      TS2 = TS2_0;
+      TE2 = TE2_0;
+      Az40 = Az40_0;
+      El40 = El40_0;
+      Az41 = Az41_0;
+      El41 = El41_0;
+      Az42 = Az42_0;
+      El42 = El42_0;
+      Az43 = Az43_0;
+      El43 = El43_0;
    EndIf;
 
    % ---- forward leg from the planner's input state to the first node

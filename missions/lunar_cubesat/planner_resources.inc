@@ -19,13 +19,15 @@ LongBurn.Thrusters = {EP_Inertial};
 #Include 'design.inc'
 
 Create Variable T0 DRODur FlybyAlt FlybyDay ArrEpoch AX AY AZ AVX AVY AVZ PreCoast FixArrival;
-Create Variable PreDV L1Dur L1DV L2Dur L2DV DRODV TotalDV ArrDay;
+Create Variable PreDV L1Dur L1DV L2Dur L2DV DRODV TotalDV ArrDay ReplanSet LongAzOffset LongElOffset;
 Create String FlybyUTC ArrUTC;
 DRODur = 7;
 % coast from the planner's input state to the pre-flyby burn (day 1): 1 d from deployment
 PreCoast = 1;
 % 0: the planner varies the DRO arrival (ArrShift, the design); 1: it keeps the design's arrival
 FixArrival = 0;
+% 0: the full re-plan (every burn parameter); 1: the paper's (planner.inc says which are held)
+ReplanSet = 0;
 
 Create DifferentialCorrector DC;
 DC.MaximumIterations = 10;

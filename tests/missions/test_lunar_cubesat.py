@@ -186,55 +186,75 @@ def test_study_covariance_is_the_documented_repair_of_the_papers_matrix():
 
 @pytest.mark.slow
 def test_od_study_ut_lc_mc_through_the_transfer_planner(tmp_path):
-    """The study with a reduced Monte Carlo: every point re-planned (or its failure counted), the
-    nominal re-plan from the planning epoch is the transfer's design, and UT and LC agree as the
-    paper's do (its Tables 2-3: within about 10 %; ours within 1 %) for this nearly linear re-plan."""
+    """The study with a reduced Monte Carlo, both black boxes (the full re-plan and the paper's):
+    every point re-planned (or its failure counted), the nominal re-plan from the planning epoch is
+    the transfer's design in both, UT and LC agree as the paper's do (its Tables 2-3: within about
+    10 %; ours within 2 %) for this nearly linear re-plan, and every method is compared with MC."""
     from missionseq.interp.analysis_glue import AnalysisOptions
     from missionseq.interp.run import run_checked
     from missionseq.lang.checker import check
     from missionseq.lang.parser import parse_file
+    import re
     n_mc = 4
     _copy_includes(tmp_path)
+    for inc in ("blackbox_full.inc", "blackbox_paper.inc", "study_outputs.inc"):
+        (tmp_path / inc).write_text((HERE / inc).read_text())
     text = (HERE / "od_study.mission").read_text()
     assert text.count("MC.Samples = ") == 1
-    import re
     text = re.sub(r"^MC\.Samples = \d+;", f"MC.Samples = {n_mc};", text, flags=re.M)
     (tmp_path / "od_study.mission").write_text(text)
     res = run_checked(check(parse_file(tmp_path / "od_study.mission")), tmp_path / "out", quiet=True,
                       progress=False, analysis=AnalysisOptions(executor="process", workers=2, plots=False))
     assert res["status"] == "completed"
-    assert res["solvers"][0]["converged"]            # the nominal re-plan
-    by = {a["method"]: a for a in res["analyses"]}
-    ut, lc, mc = by["UnscentedTransform"], by["LinearCovariance"], by["MonteCarlo"]
-    # every point evaluated; UT and LC need all of them, MC counts its failures
-    assert ut["calls"] == 13 and ut["failed"] == 0 and ut["samples"] == 13
-    assert lc["calls"] == 7 and lc["failed"] == 0
-    assert mc["calls"] == n_mc and mc["samples"] + mc["failed"] == n_mc
-    assert len(mc["failures"]) == mc["failed"]
-    names = ut["outputs"]
-    nominal = dict(zip(names, ut["nominal"]))
-    for a in (lc, mc):
-        assert a["nominal"] == ut["nominal"]
-    # LC's mean is the nominal output; the UT centre point is the nominal state
-    np.testing.assert_array_equal(lc["mean"], lc["nominal"])
-    np.testing.assert_allclose(ut["input"]["mean"], lc["input"]["mean"], rtol=0, atol=0)
-    # the dV vectors have the magnitudes of the burns (T dt / m): one direction for the
-    # pre-flyby burn, a sum of 2-day segments in different directions for the long burn
-    pre = np.array([nominal[k] for k in ("PreDVV", "PreDVN", "PreDVB")])
-    assert np.linalg.norm(pre) == pytest.approx(nominal["PreDV"], rel=1e-12)
-    l1 = np.array([nominal[k] for k in ("L1DVX", "L1DVY", "L1DVZ")])
-    assert 0.5 * nominal["L1DV"] < np.linalg.norm(l1) <= nominal["L1DV"] * (1 + 1e-12)
-    # the nominal re-plan from the planning epoch is the transfer's converged design
+    assert all(s["converged"] for s in res["solvers"])          # the nominal re-plans
+    by = {(a["block"], a["resource"]): a for a in res["analyses"]}
+    blocks = sorted({b for b, _ in by})
+    assert blocks == ["Full re-plan", "Paper re-plan"]
     (tmp_path / "transfer").mkdir()
     tr = _run_transfer(tmp_path / "transfer")["variables"]
-    for k in ("PreDV", "L1DV", "L2DV", "TotalDV"):
-        assert nominal[k] == pytest.approx(tr[k], rel=1e-9), k
-    # UT (paper weights) and LC per burn: |dDV| = sqrt(trace) of the burn's 3x3 block
-    idx = {k: i for i, k in enumerate(names)}
-    for burn in (("PreDVV", "PreDVN", "PreDVB"), ("L1DVX", "L1DVY", "L1DVZ")):
-        j = [idx[k] for k in burn]
-        d_ut = np.sqrt(np.trace(np.array(ut["cov"])[np.ix_(j, j)]))
-        d_lc = np.sqrt(np.trace(np.array(lc["cov"])[np.ix_(j, j)]))
-        assert d_lc > 0 and np.isfinite(d_ut)
-        # docs/od_study.md: 0.8 % (pre-flyby) and 0.4 % (long burn) apart for this nearly linear re-plan
-        assert abs(d_ut - d_lc) <= 0.02 * d_lc, (burn, d_ut, d_lc)
+    for block in blocks:
+        ut, lc, mc = by[(block, "UT")], by[(block, "LC")], by[(block, "MC")]
+        # every point evaluated; UT and LC need all of them, MC counts its failures
+        assert ut["calls"] == 13 and ut["failed"] == 0 and ut["samples"] == 13
+        assert lc["calls"] == 7 and lc["failed"] == 0
+        assert by[(block, "LCCentral")]["calls"] == 13
+        assert mc["calls"] == n_mc and mc["samples"] + mc["failed"] == n_mc
+        assert len(mc["failures"]) == mc["failed"]
+        names = ut["outputs"]
+        nominal = dict(zip(names, ut["nominal"]))
+        for a in (lc, mc):
+            assert a["nominal"] == ut["nominal"]
+        # LC's mean is the nominal output; the UT centre point is the nominal state
+        np.testing.assert_array_equal(lc["mean"], lc["nominal"])
+        np.testing.assert_allclose(ut["input"]["mean"], lc["input"]["mean"], rtol=0, atol=0)
+        # the dV vectors have the magnitudes of the burns (T dt / m): one direction for the
+        # pre-flyby burn, a sum of 2-day segments in different directions for the long burn
+        pre = np.array([nominal[f"PreVec({k})"] for k in (1, 2, 3)])
+        assert np.linalg.norm(pre) == pytest.approx(nominal["PreDV"], rel=1e-12)
+        l1 = np.array([nominal[f"L1Vec({k})"] for k in (1, 2, 3)])
+        assert 0.5 * nominal["L1DV"] < np.linalg.norm(l1) <= nominal["L1DV"] * (1 + 1e-12)
+        # the nominal re-plan from the planning epoch is the transfer's converged design
+        for k in ("PreDV", "L1DV", "L2DV", "TotalDV"):
+            assert nominal[k] == pytest.approx(tr[k], rel=1e-9), (block, k)
+        # UT (paper weights) and LC per burn: |dDV| = sqrt(trace) of the burn's 3x3 block
+        idx = {k: i for i, k in enumerate(names)}
+        for burn in ("PreVec", "L1Vec"):
+            j = [idx[f"{burn}({k})"] for k in (1, 2, 3)]
+            d_ut = np.sqrt(np.trace(np.array(ut["cov"])[np.ix_(j, j)]))
+            d_lc = np.sqrt(np.trace(np.array(lc["cov"])[np.ix_(j, j)]))
+            assert d_lc > 0 and np.isfinite(d_ut)
+            # docs/od_study.md: about 1 % apart for this nearly linear re-plan
+            assert abs(d_ut - d_lc) <= 0.02 * d_lc, (block, burn, d_ut, d_lc)
+        # the comparison with MC: one entry per vector and per scalar output, every other method
+        groups = {c["group"]: c for c in mc["comparison"]}
+        assert set(groups) == {"PreVec", "L1Vec", "L2Vec", "PreDV", "L1DV", "L2DV", "TotalDV"}
+        assert set(groups["PreVec"]["methods"]) == {"UT", "UTScaled", "LC", "LCCentral",
+                                                    "LCStep001", "LCStep01", "LCStep10"}
+        assert groups["PreVec"]["samples"] == mc["samples"]
+        if block == "Paper re-plan":
+            # the paper's black box holds the approach burn at the design: no dispersion in it
+            # (rounding only; the scaled UT divides rounding by its tiny sigma-point spread)
+            for a in (ut, lc, mc, by[(block, "LCCentral")]):
+                sig = dict(zip(names, a["sigma"]))
+                for k in ("L2Vec(1)", "L2Vec(2)", "L2Vec(3)", "L2DV"):
+                    assert sig[k] <= 1e-12, (a["resource"], k, sig[k])

@@ -1,4 +1,4 @@
-"""Exact derivatives of the shipped lunar multiple-shooting planner (166 Vary, 102 Achieve).
+"""Exact derivatives of the shipped lunar multiple-shooting planner (168 Vary, 102 Achieve).
 
 Outside truth: central finite differences of whole passes of the planner's body (each column at
 the Vary's own perturbation x10, one-sided near a bound, and checked at half that step so that a
