@@ -30,6 +30,7 @@ from missionseq.covariance.validation import (
     CovarianceError,
     RepairReport,
     repair_covariance,
+    rotate_state_covariance,
     validate_covariance,
 )
 
@@ -38,5 +39,5 @@ __all__ = [
     "ProgressBar", "RepairReport", "ResultsStore", "SampleExecutor", "SampleOutcome", "SampleRecord",
     "ScaledSigmaPoints", "SigmaPointSet", "SimplexSigmaPoints", "StoreError", "StoredRun", "evaluate_sample",
     "linear_covariance", "monte_carlo", "monte_carlo_inputs", "open_executor", "paper", "repair_covariance",
-    "run_samples", "sample_rng", "scaled", "summary_table", "unscented_transform", "validate_covariance",
+    "rotate_state_covariance", "run_samples", "sample_rng", "scaled", "summary_table", "unscented_transform", "validate_covariance",
 ]

@@ -315,3 +315,21 @@ def sqrt_factor(P: NDArray[np.float64]) -> NDArray[np.float64]:
     except np.linalg.LinAlgError:
         w, V = np.linalg.eigh(P)
         return V * np.sqrt(np.maximum(w, 0.0))
+
+
+def rotate_state_covariance(P: ArrayLike, axes: ArrayLike) -> NDArray[np.float64]:
+    """A 6x6 position/velocity covariance given along local axes -> the same errors in the frame
+    of ``axes``: ``T P Tᵀ`` with ``T = diag(A, A)``, ``A``'s columns the local unit axes in that
+    frame. A rotation of the error components (how a covariance "in RIC" or "in VNB" is quoted);
+    the local axes' rotation rate does not enter."""
+    P = np.asarray(P, dtype=float)
+    A = np.asarray(axes, dtype=float)
+    if P.shape != (6, 6) or A.shape != (3, 3):
+        raise CovarianceError(f"rotate_state_covariance needs a 6x6 covariance and 3x3 axes, got {P.shape}, {A.shape}")
+    if not np.allclose(A.T @ A, np.eye(3), rtol=0, atol=1e-12):
+        raise CovarianceError("rotate_state_covariance: the axes are not orthonormal")
+    T = np.zeros((6, 6))
+    T[:3, :3] = A
+    T[3:, 3:] = A
+    out = T @ P @ T.T
+    return 0.5 * (out + out.T)

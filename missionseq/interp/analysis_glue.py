@@ -228,7 +228,32 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
                   "sigma_before": report.sigma_before.tolist(), "sigma_after": report.sigma_after.tolist(),
                   "matrix": P.tolist()}
         ex.ctx.warnings.append(f"{span}: warning[W601]: {source}: {exc}; {report}")
-    return P, {"source": source, "repair": repair}
+    P, axes = _local_axes_covariance(ex, s, sc_name, P)
+    return P, {"source": source, "repair": repair, **axes}
+
+
+def _local_axes_covariance(ex, s: A.AnalyzeBlock, sc_name: str, P: np.ndarray) -> tuple[np.ndarray, dict]:
+    """``CovarianceAxes = VNB | LVLH | RIC`` (about ``CovarianceOrigin``, default Earth): the input
+    covariance's components are along those axes at the analysis epoch; rotated here into the
+    EarthMJ2000Eq axes the samples are drawn in (see covariance.md)."""
+    from missionseq.covariance import rotate_state_covariance
+    from missionseq.interp.burns import local_axes
+
+    opts = {o.name: o for o in s.options}
+    axes = opts["CovarianceAxes"].value.dotted if "CovarianceAxes" in opts else "MJ2000Eq"
+    origin = opts["CovarianceOrigin"].value.dotted if "CovarianceOrigin" in opts else "Earth"
+    if axes == "MJ2000Eq":
+        if "CovarianceOrigin" in opts:
+            ex.ctx.warnings.append(f"{opts['CovarianceOrigin'].span}: warning[W602]: Analyze CovarianceOrigin "
+                                   "has no effect with MJ2000Eq axes (the covariance is used as given)")
+        return P, {"axes": "MJ2000Eq"}
+    sc = ex.world.spacecraft[sc_name]
+    rel = ex.frames.relative_to_body(np.asarray(sc.rv, dtype=float)[None, :], np.array([float(sc.epoch)]), origin)[0]
+    try:
+        A_loc = local_axes(rel, "LVLH" if axes == "RIC" else axes)
+    except ValueError as exc:
+        raise RunError("R601", f"Analyze CovarianceAxes = {axes}: {exc}", opts["CovarianceAxes"].span) from exc
+    return rotate_state_covariance(P, A_loc), {"axes": axes, "axes_origin": origin, "given": P.tolist()}
 
 
 # ---------------------------------------------------------------- identity

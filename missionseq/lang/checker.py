@@ -91,7 +91,9 @@ NONLINEAR_CONSTRAINT_OPTIONS = ("Tolerance",)  # GMAT: overrides the optimizer's
 SOLVER_BLOCK_OPTIONS = ("SolveMode", "ExitMode", "ShowProgressWindow")
 SOLVE_MODES = ("Solve", "RunInitialGuess", "RunCorrected")
 EXIT_MODES = ("DiscardAndContinue", "SaveAndContinue", "Stop")
-ANALYZE_OPTIONS = ("Outputs", "Covariance", "ReportFile")
+ANALYZE_OPTIONS = ("Outputs", "Covariance", "CovarianceAxes", "CovarianceOrigin", "ReportFile")
+#: the local axes an Analyze input covariance may be given in (RIC is LVLH: radial, in-track, cross-track)
+COVARIANCE_AXES = ("MJ2000Eq", "VNB", "LVLH", "RIC")
 PROPAGATE_OPTIONS = ("StopTolerance", "OrbitColor", "StopOnImpact")
 
 SUBSCRIBER_TYPES = ("ReportFile", "EphemerisFile", "XYPlot", "OrbitView")
@@ -762,6 +764,17 @@ class _Checker:
                 self._need(n or "", o.value.span, ("ReportFile",), "Analyze ReportFile")
             elif o.name == "Covariance":
                 self._analysis_covariance(o.value)
+            elif o.name == "CovarianceAxes":
+                n = self._bare_name(o.value)
+                if n not in COVARIANCE_AXES:
+                    self.bag.error("E111", f"Analyze CovarianceAxes must be one of {', '.join(COVARIANCE_AXES)}",
+                                   o.value.span, did_you_mean(n or "", COVARIANCE_AXES))
+            elif o.name == "CovarianceOrigin":
+                n = self._bare_name(o.value)
+                obj = self.objects.get(n or "")
+                if n not in S.CELESTIAL_BODIES and (obj is None or obj.type_name != "CelestialBody"):
+                    self.bag.error("E111", "Analyze CovarianceOrigin must be a celestial body (the origin of "
+                                           "the local axes)", o.value.span, did_you_mean(n or "", S.CELESTIAL_BODIES))
         if outputs is None:
             self.bag.error("E111", "Analyze needs {Outputs = {...}}: the values to collect per sample", s.span)
         self._block(s.body, stack + ({"kind": "Analyze", "solver": "", "vary": 0},))

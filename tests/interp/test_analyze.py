@@ -395,3 +395,55 @@ def test_output_size_change_between_samples_is_a_positioned_error(tmp_path):
     with pytest.raises(RunError) as err:
         _check_sizes(r, items, [2])
     assert err.value.code == "R602" and err.value.span == items[0].span
+
+
+# --------------------------------------------------------------------------- local axes
+STATE_BODY = """S(1) = Sat.X
+S(2) = Sat.Y
+S(3) = Sat.Z
+S(4) = Sat.VX
+S(5) = Sat.VY
+S(6) = Sat.VZ
+"""
+P_LOCAL = np.diag([0.63, 0.49, 4.9, 25e-6, 15e-6, 47e-6]) ** 2
+
+
+def _hand_axes(kind: str) -> np.ndarray:
+    """The local axes of NOMINAL written out by hand (columns, EarthMJ2000Eq)."""
+    h = np.array([0.0, -7000 * 0.1, 7000 * 7.5])        # r x v for r = (7000, 0, 0), v = (0, 7.5, 0.1)
+    c = h / np.linalg.norm(h)
+    if kind == "RIC":                                     # radial, in-track (c x r), cross-track
+        return np.column_stack([[1.0, 0, 0], np.cross(c, [1.0, 0, 0]), c])
+    v = np.array([0.0, 7.5, 0.1]) / np.hypot(7.5, 0.1)    # VNB: velocity, normal, binormal
+    return np.column_stack([v, c, np.cross(v, c)])
+
+
+@pytest.mark.parametrize("axes", ["RIC", "LVLH", "VNB"])
+def test_covariance_given_in_local_axes_is_rotated_into_the_inertial_frame(tmp_path, axes):
+    """A covariance quoted along local axes (sigma in RIC or VNB at the epoch): the samples are
+    drawn from T P Tᵀ, T = diag(A, A) with A the axes built by hand here; LC of the state itself
+    returns that matrix, and run.json keeps the matrix as given."""
+    text = _script(STATE_BODY, outputs="{S}", cov=P_LOCAL, methods="LC", extra="Create Array S[6,1]",
+                   options=f", CovarianceAxes = {axes}")
+    a = _by_method(_run(text, tmp_path))["LinearCovariance"]
+    A = _hand_axes("VNB" if axes == "VNB" else "RIC")
+    T = np.kron(np.eye(2), A)
+    truth = T @ P_LOCAL @ T.T
+    inp = a["input"]
+    np.testing.assert_allclose(inp["cov"], truth, rtol=1e-12, atol=1e-15 * np.abs(truth).max())
+    np.testing.assert_allclose(a["cov"], truth, rtol=1e-6, atol=1e-9 * np.abs(truth).max())
+    assert inp["axes"] == axes and inp["axes_origin"] == "Earth"
+    np.testing.assert_array_equal(np.array(inp["given"]), P_LOCAL)
+    # the radial sigma (0.63 km) is along X here: RIC puts it there, VNB does not
+    assert math.isclose(math.sqrt(truth[0, 0]), 0.63, rel_tol=1e-12) == (axes != "VNB")
+
+
+def test_bad_covariance_axes_are_positioned_errors():
+    text = _script(STATE_BODY, outputs="{S}", cov=P_LOCAL, methods="LC", extra="Create Array S[6,1]",
+                   options=", CovarianceAxes = RTN, CovarianceOrigin = Pluto2")
+    with pytest.raises(ScriptError) as exc:
+        check(parse_text(text, "case.mission"))
+    msg = "\n".join(f"{d.span}: {d.message}" for d in exc.value.diagnostics)
+    assert "CovarianceAxes must be one of MJ2000Eq, VNB, LVLH, RIC" in msg
+    assert "CovarianceOrigin must be a celestial body" in msg
+    assert "case.mission:" in msg
