@@ -201,8 +201,12 @@ Target 'Multiple shooting' DC {SolveMode = Solve, ExitMode = SaveAndContinue};
    % TE1) and one offset of its whole direction profile (LongAzOffset, LongElOffset added to every
    % segment's designed angles); the approach burn and the segment shapes are held at the design,
    % so the corrector sees no effect of their Vary and leaves them alone. ReplanSet = 0 (the full
-   % re-plan, the transfer): the offsets have no effect instead.
-   If ReplanSet == 1
+   % re-plan, the transfer): the offsets have no effect instead. ReplanSet = 2: the paper's set
+   % made square (6 controls for the 6 arrival goals): the long burn's start TS1 held as well.
+   If ReplanSet == 2
+      TS1 = TS1_0;
+   EndIf;
+   If ReplanSet >= 1
       Az04 = Az04_0 + LongAzOffset;
       El04 = El04_0 + LongElOffset;
       Az05 = Az05_0 + LongAzOffset;

@@ -26,7 +26,7 @@ DRODur = 7;
 PreCoast = 1;
 % 0: the planner varies the DRO arrival (ArrShift, the design); 1: it keeps the design's arrival
 FixArrival = 0;
-% 0: the full re-plan (every burn parameter); 1: the paper's (planner.inc says which are held)
+% 0: the full re-plan (every burn parameter); 1: the paper's; 2: the paper's without TS1 (planner.inc)
 ReplanSet = 0;
 
 Create DifferentialCorrector DC;

@@ -28,6 +28,10 @@ from missionseq.covariance.statistics import BOOTSTRAP_RESAMPLES, bootstrap_sigm
 #: errors is a small number whose interval ends are percentiles far in the tails of nothing).
 COMPARISON_RESAMPLES = max(2000, BOOTSTRAP_RESAMPLES)
 
+#: A group whose Monte Carlo dispersion is below this fraction of its mean's size is constant (the
+#: spread is rounding: an output the black box holds fixed); no method is compared on it.
+CONSTANT_RELATIVE_SPREAD = 1e-9
+
 
 def _pair(lo: float, hi: float) -> list[float]:
     return [float(lo), float(hi)]
@@ -62,7 +66,9 @@ def compare_with_monte_carlo(
                     "ci": [lo, hi], "significant": bool}]}
 
         Methods that are undefined (failed points, negative variances) are listed with
-        ``delta = nan`` and left out of the pairs. Pairs are formed between methods of different
+        ``delta = nan`` and left out of the pairs. A group that is constant in the Monte Carlo
+        samples (``mc_delta`` at most :data:`CONSTANT_RELATIVE_SPREAD` of its mean's size:
+        rounding) has ``"constant": True`` and no pairs: there is nothing to be closer to. Pairs are formed between methods of different
         kinds (UT against LC), each once, ``closer`` the one with the smaller error.
     """
     out: list[dict] = []
@@ -96,7 +102,8 @@ def compare_with_monte_carlo(
                 entry["sigma_abs_error_ci"] = [_pair(a, b) for a, b in zip(s_ci.lo, s_ci.hi)]
                 methods[name] = entry
             pairs = []
-            names = [k for k in others if k in errs_star]
+            constant = bool(d_mc <= CONSTANT_RELATIVE_SPREAD * float(np.linalg.norm(mc.mean[c])))
+            names = [] if constant else [k for k in others if k in errs_star]
             for i, a in enumerate(names):
                 for b in names[i + 1:]:
                     if others[a].method == others[b].method:
@@ -114,7 +121,8 @@ def compare_with_monte_carlo(
             dci = percentile_interval(d_star, level)
             out.append({"monte_carlo": mc_name, "group": title, "components": c, "samples": int(n),
                         "level": level, "resamples": int(resamples), "mc_delta": d_mc,
-                        "mc_delta_ci": _pair(dci.lo, dci.hi), "methods": methods, "pairs": pairs})
+                        "mc_delta_ci": _pair(dci.lo, dci.hi), "constant": constant, "methods": methods,
+                        "pairs": pairs})
     return out
 
 
@@ -140,6 +148,9 @@ def comparison_table(comparisons: Sequence[dict], *, scales: Mapping[str, tuple[
         lo, hi = (v * scale for v in c["mc_delta_ci"])
         lines.append(f"{c['group']}{u}: {c['monte_carlo']} |delta| {c['mc_delta'] * scale:.5g} "
                      f"({100 * c['level']:g} % {lo:.5g}-{hi:.5g}, N = {c['samples']})")
+        if c.get("constant"):
+            lines.append("  constant in every sample (the spread is rounding): no method compared")
+            continue
         w = max(len(k) for k in c["methods"])
         for name, e in c["methods"].items():
             if not np.isfinite(e["delta"]):
@@ -153,4 +164,4 @@ def comparison_table(comparisons: Sequence[dict], *, scales: Mapping[str, tuple[
     return "\n".join(lines)
 
 
-__all__ = ["COMPARISON_RESAMPLES", "compare_with_monte_carlo", "comparison_table", "verdict"]
+__all__ = ["COMPARISON_RESAMPLES", "CONSTANT_RELATIVE_SPREAD", "compare_with_monte_carlo", "comparison_table", "verdict"]

@@ -276,8 +276,11 @@ def _to_tdb(value, fmt: str, leap: LeapSecondTable | None):
                 raise TimeFormatError("ModJulian epoch is not finite")
         a, b = _mjd_to_pair(v, utc=(scale == "UTC"))
         shape = np.shape(value)
-    day, sec = _scale_to_tai(a, b, scale, leap)
-    day, sec = _tai_to_scale(day, sec, "TDB", leap)
+    if scale == "TDB":
+        day, sec = a, b
+    else:
+        day, sec = _scale_to_tai(a, b, scale, leap)
+        day, sec = _tai_to_scale(day, sec, "TDB", leap)
     t = _join(day, sec).reshape(shape)
     return float(t) if scalar else t
 
@@ -320,8 +323,11 @@ def _from_tdb(t, fmt: str, decimals: int, leap: LeapSecondTable | None):
     scale, rep = parse_format(fmt)
     scalar = np.ndim(t) == 0
     day, sec = _split(np.asarray(t, dtype=np.float64))
-    day, sec = _scale_to_tai(day, sec, "TDB", leap)
-    a, b = _tai_to_scale(day, sec, scale, leap)
+    if scale == "TDB":      # no round trip through TAI (its TT<->TDB inversion costs three series)
+        a, b = day, sec
+    else:
+        day, sec = _scale_to_tai(day, sec, "TDB", leap)
+        a, b = _tai_to_scale(day, sec, scale, leap)
     if rep == "ModJulian":
         v = _pair_to_mjd(a, b, utc=(scale == "UTC"))
         return float(v) if scalar else v

@@ -106,3 +106,18 @@ def test_undefined_methods_are_listed_without_pairs_and_the_table_prints():
     text = comparison_table([c])
     assert "UT  undefined" in text and "LC" in text and f"N = {int(res['MC'].ok.sum())}" in text
     assert compare_with_monte_carlo({"UT": res["UT"], "LC": res["LC"]}, [("square", [0])]) == []
+
+
+def test_an_output_the_black_box_holds_is_constant_and_not_compared():
+    """An output fixed by the black box (a burn held at its design) varies by rounding only in the
+    Monte Carlo: no verdict on which method is 'closer' to rounding noise."""
+    def held(x):
+        return np.array([34.38 + 1e-14 * x[0], x[0] + x[1]])
+
+    res = run_all(held, 200)
+    c_held, c_free = compare_with_monte_carlo(res, [("held", [0]), ("free", [1])])
+    assert c_held["constant"] and c_held["pairs"] == []
+    assert not c_free["constant"] and len(c_free["pairs"]) == 1
+    text = comparison_table([c_held, c_free])
+    assert "held: MC |delta|" in text and "constant in every sample" in text
+    assert text.count("closer to MC") + text.count("equally close") == 1
