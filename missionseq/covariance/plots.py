@@ -21,6 +21,19 @@ from missionseq.covariance.results import CovarianceResult
 from missionseq.covariance.statistics import running_sigma
 
 _COLORS = {"MC": "0.35", "UT": "tab:red", "LC": "tab:blue"}
+_STYLES = ("-", "--", ":", "-.", (0, (5, 1)), (0, (1, 1)), (0, (3, 1, 1, 1, 1, 1)))
+
+
+def _line_styles(items, first: int = 0) -> dict:
+    """(color, linestyle) per result label: the method's color, one line style per resource of
+    the same method (two UT settings, an LC step sweep stay distinguishable)."""
+    count: dict[str, int] = {}
+    out = {}
+    for label, r in items:
+        k = count.get(r.method, 0)
+        count[r.method] = k + 1
+        out[label] = (_COLORS.get(r.method, None), _STYLES[(first + k) % len(_STYLES)])
+    return out
 
 
 def _figure(nrows: int, ncols: int, size: tuple[float, float]):  # type: ignore[no-untyped-def]
@@ -156,12 +169,14 @@ def plot_output_clouds(
             if r.method == "MC":
                 Y = (r.outputs[r.ok] - ref) * scale
                 ax.plot(Y[:, i], Y[:, j], ".", color="0.6", ms=2, alpha=0.6, label=f"{label} samples")
+        styles = _line_styles(items)
         for label, r in items:
             if not r.success:
                 continue
             c2 = r.cov[np.ix_([i, j], [i, j])] * scale**2
             e = ellipse_xy(c2) + (r.mean[[i, j]] - ref[[i, j]]) * scale
-            ax.plot(e[:, 0], e[:, 1], color=_COLORS.get(r.method, None), lw=1.5, label=f"{label} 1-sigma")
+            color, ls = styles[label]
+            ax.plot(e[:, 0], e[:, 1], color=color, ls=ls, lw=1.5, label=f"{label} 1-sigma")
         u = f" [{unit}]" if unit else ""
         _decorate(ax, k, f"d{nm[i]}{u}", f"d{nm[j]}{u}")
     return _save(fig, path, title)
@@ -205,9 +220,11 @@ def plot_mc_convergence(
             ref_vals = [(l, r.delta_of(comps)) for l, r in refs]
         ax.fill_between(n, lo * scale, hi * scale, color="0.85", label="95 % CI")
         ax.plot(n, y * scale, color="k", lw=1.0, label=mc.method)
+        styles = _line_styles(refs, first=1)  # dashed first: the MC line is solid
         for label, v in ref_vals:
             if np.isfinite(v):
-                ax.axhline(v * scale, color=_COLORS.get(label, None), lw=1.0, ls="--", label=label)
+                color, ls = styles[label]
+                ax.axhline(v * scale, color=color, lw=1.0, ls=ls, label=label)
         ax.set_xscale("log")
         # the first few intervals are enormous: scale the axis to the band from n = 10 on
         tail = hi[n >= min(10, int(n[-1]))] * scale
