@@ -8,6 +8,7 @@ dropped). The parent process never uses this module's cache: serial runs call ``
 """
 from __future__ import annotations
 
+import gc
 import hashlib
 import pickle
 import threading
@@ -43,6 +44,10 @@ def cached_function(token: str, payload: bytes) -> Callable[[NDArray[np.float64]
         if f is None:
             f = pickle.loads(payload)
             call_setup(f)
+            # a worker lives for its samples: what the set-up loaded stays out of the cyclic
+            # collector's full passes (see missionseq.interp.run.frozen_heap)
+            gc.collect()
+            gc.freeze()
             _cache[token] = f
             while len(_cache) > _MAX_CACHED:
                 _cache.popitem(last=False)

@@ -1,6 +1,8 @@
 """Run a checked script end to end and gather the results ``run.json`` holds."""
 from __future__ import annotations
 
+import contextlib
+import gc
 import time
 from pathlib import Path
 
@@ -17,7 +19,6 @@ from missionseq.lang.diagnostics import MissionseqError, RunError
 def _single_threaded_blas():
     """One BLAS thread while the mission runs (see missionseq/__init__.py for why); a no-op
     without threadpoolctl or when the user set OPENBLAS_NUM_THREADS themselves."""
-    import contextlib
     import os
 
     try:
@@ -27,6 +28,22 @@ def _single_threaded_blas():
     if os.environ.get("OPENBLAS_NUM_THREADS", "1") != "1":
         return contextlib.nullcontext()
     return threadpool_limits(limits=1, user_api="blas")
+
+
+@contextlib.contextmanager
+def frozen_heap():
+    """The objects alive when a run starts (modules, compiled kernels, the parsed script, the
+    ephemeris tables) moved out of the cyclic garbage collector's reach while the mission runs
+    (``gc.freeze``): its full collections then scan only what the run creates. Without it a full
+    collection, every few re-plans, cost about 0.19 s against 0.13 s for a whole lunar re-plan
+    (docs/performance.md). Undone at the end, so a long-lived process (tests, a notebook) does not
+    keep them forever."""
+    gc.collect()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 def _default_ephemeris():
@@ -77,7 +94,7 @@ def _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_war
     status, error, interrupted = "completed", None, False
     t0 = time.perf_counter()
     try:
-        with _single_threaded_blas():
+        with _single_threaded_blas(), frozen_heap():
             ex.run(checked.script.mission)
     except StopMission:
         status = "stopped"
