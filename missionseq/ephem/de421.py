@@ -13,6 +13,8 @@ Luna wrt Earth is exactly the geocentric Moon series).
 """
 from __future__ import annotations
 
+import functools
+
 from fractions import Fraction
 from typing import Sequence
 
@@ -42,7 +44,11 @@ _GM_NAMES = {"GMS": "Sun", "GM1": "Mercury", "GM2": "Venus", "GM4": "Mars", "GM5
              "GM6": "Saturn", "GM7": "Uranus", "GM8": "Neptune", "GM9": "Pluto"}
 
 
+@functools.lru_cache(maxsize=1)
 def _load_jplephem():
+    """The ``de421`` package's tables, opened once per process: the Chebyshev series are
+    read-only arrays that jplephem loads on first use of a body (about 30 ms each), so a process
+    running many missions (a test suite, a benchmark, a notebook) reads them once."""
     from jplephem.ephem import Ephemeris
     import de421
 
@@ -109,8 +115,11 @@ class DE421Ephemeris:
         return dict(self._weights_cache[key])
 
     def series(self, name: str) -> np.ndarray:
-        """Raw coefficient array ``float64[nset, 3, ncoef]`` of a DE421 series (e.g. ``'moon'``)."""
-        return self._eph.load(name)
+        """Raw coefficient array ``float64[nset, 3, ncoef]`` of a DE421 series (e.g. ``'moon'``),
+        read-only (shared by every provider of the process)."""
+        arr = self._eph.load(name)
+        arr.flags.writeable = False
+        return arr
 
     def interval_seconds(self, name: str) -> float:
         """Interval length [s] of a DE421 series."""
