@@ -243,8 +243,10 @@ def test_od_study_ut_lc_mc_through_the_transfer_planner(tmp_path):
             d_ut = np.sqrt(np.trace(np.array(ut["cov"])[np.ix_(j, j)]))
             d_lc = np.sqrt(np.trace(np.array(lc["cov"])[np.ix_(j, j)]))
             assert d_lc > 0 and np.isfinite(d_ut)
-            # docs/od_study.md: about 1 % apart for this nearly linear re-plan
-            assert abs(d_ut - d_lc) <= 0.02 * d_lc, (block, burn, d_ut, d_lc)
+            # docs/od_study.md: under 1 % apart where the re-plan is nearly linear; 2.1 % on the
+            # paper's black box's long burn, whose dV is 10 % quadratic in the OD error
+            tol = 0.03 if (block, burn) == ("Paper re-plan", "L1Vec") else 0.01
+            assert abs(d_ut - d_lc) <= tol * d_lc, (block, burn, d_ut, d_lc)
         # the comparison with MC: one entry per vector and per scalar output, every other method
         groups = {c["group"]: c for c in mc["comparison"]}
         assert set(groups) == {"PreVec", "L1Vec", "L2Vec", "PreDV", "L1DV", "L2DV", "TotalDV"}
