@@ -152,8 +152,11 @@ def _summary(results: dict, out: Path) -> None:
         print(f"  Analyze {a['label']} {a['resource']} ({a['method']}): {a['samples']} used, {a['failed']} failed, "
               f"{a['wall_s']:.2f} s")
     for e in results.get("estimation", []):
-        print(f"  RunCovarianceAnalysis {e['label']} {e['estimator']}: {e['total_measurements']} measurements, "
-              f"1-σ RSS {e['rss_position_km']:.6g} km, {e['rss_velocity_km_s'] * 1e6:.6g} mm/s")
+        if e.get("command") == "RunSimulator":
+            print(f"  RunSimulator {e['label']} {e['simulator']}: {e['total_measurements']} measurements")
+            continue
+        print(f"  {e.get('command', 'RunCovarianceAnalysis')} {e['label']} {e['estimator']}: {e['total_measurements']} "
+              f"measurements, 1-σ RSS {e['rss_position_km']:.6g} km, {e['rss_velocity_km_s'] * 1e6:.6g} mm/s")
     for name, sc in results["spacecraft"].items():
         r = sc["state"]
         print(f"  {name}: {sc['epoch_utc']} UTC  r = [{r[0]:.6f}, {r[1]:.6f}, {r[2]:.6f}] km  "

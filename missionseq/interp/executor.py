@@ -49,7 +49,7 @@ class RunContext:
     passes: list[SolverPass] = field(default_factory=list)
     solver_results: list[dict] = field(default_factory=list)
     analysis_results: list[dict] = field(default_factory=list)
-    #: RunCovarianceAnalysis results (run.json "estimation")
+    #: RunCovarianceAnalysis, RunSimulator and RunEstimator results (run.json "estimation")
     estimation_results: list[dict] = field(default_factory=list)
     #: the STM ("tangent") pass of a solver body while it runs (missionseq.interp.derivatives.Tangent)
     tangent: object | None = None
@@ -76,7 +76,8 @@ class Executor:
             A.Toggle: self._toggle, A.Stop: self._stop, A.OtherCommand: self._other, A.IfBlock: self._if,
             A.WhileBlock: self._while, A.ForBlock: self._for, A.SolverBlock: self._solver_block,
             A.ScriptBlock: self._script, A.AnalyzeBlock: self._analyze,
-            A.RunCovarianceAnalysis: self._run_covariance,
+            A.RunCovarianceAnalysis: self._run_covariance, A.RunSimulator: self._run_simulator,
+            A.RunEstimator: self._run_estimator,
         }
 
     # ---------------------------------------------------------------- running
@@ -319,6 +320,16 @@ class Executor:
         from missionseq.interp.od_glue import run_covariance_analysis
 
         run_covariance_analysis(self, s)
+
+    def _run_simulator(self, s: A.RunSimulator) -> None:
+        from missionseq.interp.od_glue import run_simulator
+
+        run_simulator(self, s)
+
+    def _run_estimator(self, s: A.RunEstimator) -> None:
+        from missionseq.interp.od_glue import run_estimator
+
+        run_estimator(self, s)
 
     def _analyze(self, s: A.AnalyzeBlock) -> None:
         from missionseq.interp.analysis_glue import run_analyze_block

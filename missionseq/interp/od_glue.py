@@ -227,12 +227,16 @@ def report_text(e: dict) -> str:
     lines.append(f"  covariance ({e['frame']}, km, km/s):")
     for row in e["covariance"]:
         lines.append("    " + " ".join(f"{x:14.6e}" for x in row))
-    sp, sv = e["sigma_position_km"], e["sigma_velocity_km_s"]
-    lines.append(f"  1-σ position [{sp[0]:.6g} {sp[1]:.6g} {sp[2]:.6g}] km (RSS {e['rss_position_km']:.6g} km); "
-                 f"velocity [{sv[0] * 1e6:.6g} {sv[1] * 1e6:.6g} {sv[2] * 1e6:.6g}] mm/s "
-                 f"(RSS {e['rss_velocity_km_s'] * 1e6:.6g} mm/s)")
+    lines.append(_sigma_line(e))
     lines.append(f"  stored in {e['spacecraft']}.OrbitErrorCovariance")
     return "\n".join(lines) + "\n"
+
+
+def _sigma_line(e: dict) -> str:
+    sp, sv = e["sigma_position_km"], e["sigma_velocity_km_s"]
+    return (f"  1-σ position [{sp[0]:.6g} {sp[1]:.6g} {sp[2]:.6g}] km (RSS {e['rss_position_km']:.6g} km); "
+            f"velocity [{sv[0] * 1e6:.6g} {sv[1] * 1e6:.6g} {sv[2] * 1e6:.6g}] mm/s "
+            f"(RSS {e['rss_velocity_km_s'] * 1e6:.6g} mm/s)")
 
 
 def _write_report(ex, est: str, text: str) -> None:
@@ -250,3 +254,360 @@ def _write_report(ex, est: str, text: str) -> None:
         fh.write(text)
     if first:
         ex.ctx.outputs.append(path.as_posix())
+
+
+# ---------------------------------------------------------------------------------------------
+# RunSimulator / RunEstimator: tracking data with light time, written to and read from GMD files
+# ---------------------------------------------------------------------------------------------
+
+def _station_id(ex, station: str) -> str:
+    """A station's ``Id`` when the script sets one, else its name (GMAT's default Id is shared)."""
+    return str(ex.res.values[station]["Id"]) if "Id" in ex.res.spans.get(station, {}) else station
+
+
+def _set_links(ex, owner: str, sets):
+    """Links (one per station and way, in first-use order), the tracked spacecraft's name, the
+    oscillator, and the TrackingFileSet of every link."""
+    from missionseq.od.tracking import Link, Oscillator
+
+    res = ex.res
+    grouped: dict[tuple[str, bool], list[str]] = {}
+    owner_set: dict[tuple[str, bool], str] = {}
+    sc_name = None
+    for fs in sets:
+        for names, types, _span in tracking_strands(res.checked.assignments.get(fs, [])):
+            sc_name = next(n for n in names if res.type_of(n) == "Spacecraft")
+            station = next(n for n in names if res.type_of(n) == "GroundStation")
+            key = (station, len(names) == 3)
+            kinds = grouped.setdefault(key, [])
+            kinds.extend(t for t in types if t not in kinds)
+            owner_set.setdefault(key, fs)
+    sc_id = str(res.values[sc_name]["Id"])
+    links, files, osc_models = [], [], {}
+    for (station, two_way), kinds in grouped.items():
+        st = _station(ex, station)
+        models = _error_models(ex, station)
+        em = [res.values[models[k]] for k in kinds]
+        links.append(Link(st, two_way, tuple(kinds), tuple(float(m["NoiseSigma"]) for m in em),
+                          bias=tuple(float(m["Bias"]) for m in em),
+                          solve_bias=tuple("Bias" in (m.get("SolveFors") or ()) for m in em),
+                          bias_sigma=tuple(_sigma(m["BiasSigma"]) for m in em),
+                          station_id=_station_id(ex, station), spacecraft_id=sc_id))
+        files.append(owner_set[(station, two_way)])
+        if not two_way and "RangeRate" in kinds:
+            osc_models[models["RangeRate"]] = res.values[models["RangeRate"]]
+    osc = Oscillator()
+    specs = {}
+    for name, m in osc_models.items():
+        solve = m.get("SolveFors") or ()
+        specs[name] = Oscillator(float(m["OscillatorBias"]), float(m["OscillatorDrift"]), "OscillatorBias" in solve,
+                                 "OscillatorDrift" in solve, _sigma(m["OscillatorBiasSigma"]),
+                                 _sigma(m["OscillatorDriftSigma"]))
+    if len(set(specs.values())) > 1:
+        raise RunError("R701", f"{owner}: the one-way RangeRate ErrorModels {', '.join(specs)} describe the onboard "
+                               f"oscillator of {sc_name} differently (OscillatorBias, OscillatorDrift, their sigmas "
+                               "and SolveFors must agree: there is one oscillator)", ex.res.span(owner, "Measurements")
+                       if owner in ex.res.spans else None)
+    if specs:
+        osc = next(iter(specs.values()))
+    return links, sc_name, osc, files
+
+
+def _sigma(v) -> float:
+    return float(v) if float(v) < 1e69 else np.inf
+
+
+def _od_propagation(ex, prop_name: str, t_lo: float, t_hi: float, sc):
+    """``trajectory_of(x)`` and ``step(ta, xa, tb)`` of Earth-centred states along ``prop_name``
+    (no thrust), with the spacecraft's SRP parameters."""
+    from missionseq.od import stm_trajectory
+
+    prop = ex.propagation.propagator(prop_name, t_lo, t_hi)
+    central = ex.propagation.setup(prop_name).central
+    srp = (sc.cr, sc.srp_area) if prop.spec.force_model.srp is not None else None
+    mass = sc.total_mass
+
+    def to_c(x, t):
+        return ex.frames.relative_to_body(np.asarray(x, float)[None, :], np.array([t]), central)[0]
+
+    def trajectory_of(x0, t0):
+        xc = to_c(x0, t0)
+
+        def traj(times):
+            st, stm = stm_trajectory(prop, t0, xc, times, mass=mass, srp=srp)
+            return ex.propagation._from_central(st, np.asarray(times, float), central), stm
+        return traj
+
+    def step(ta, xa, tb):
+        if tb == ta:
+            return np.asarray(xa, float).copy(), np.eye(6)
+        run = prop.start(ta, to_c(xa, ta)[None, :], np.array([mass]), stm=True,
+                         srp=None if srp is None else np.array([srp]))
+        out = run.advance(tb, direction=1 if tb > ta else -1, record=False)
+        x = ex.propagation._from_central(out.states[:1], np.array([tb]), central)[0]
+        return x.copy(), out.stm[0].copy()
+
+    return trajectory_of, step
+
+
+def _data_file(ex, fs: str, span, for_reading: bool):
+    from missionseq.io.paths import safe_output_path
+    from pathlib import Path
+
+    names = ex.res.values[fs].get("FileName") or ()
+    name = str(names[0]) if names else f"{fs}.gmd"
+    if for_reading:
+        p = Path(ex.ctx.out_dir) / Path(name).name
+        if p.is_file():
+            return p
+        if Path(name).is_file():
+            return Path(name)
+        raise RunError("R703", f"{fs}.FileName: the tracking file {name!r} is not in the output folder "
+                               f"{ex.ctx.out_dir} nor at that path (run RunSimulator first, or give the file)", span)
+    try:
+        path, warning = safe_output_path(ex.ctx.out_dir, name)
+    except ValueError as exc:
+        raise RunError("R701", f"{fs}.FileName: {exc}", span) from exc
+    if warning:
+        ex.ctx.warnings.append(f"{span}: warning[W205]: {warning}")
+    return path
+
+
+def _no_thrust(ex, sc, what: str, span) -> None:
+    if sc.active_burns:
+        raise RunError("R701", f"{sc.name} has finite burns firing ({', '.join(sc.active_burns)}): {what} propagates "
+                               "without thrust; end the burns first", span)
+
+
+def run_simulator(ex, s: A.RunSimulator) -> None:
+    from missionseq.od import sample_times
+    from missionseq.od.gmd import write_gmd
+    from missionseq.od.tracking import Layout, simulate_rows
+
+    sim = s.simulator
+    v = ex.res.values[sim]
+    sets = list(v.get("AddData") or ())
+    links, sc_name, osc, link_sets = _set_links(ex, sim, sets)
+    sc = ex.world.spacecraft[sc_name]
+    _no_thrust(ex, sc, "RunSimulator", s.span)
+    t_start, t_end = _epoch(ex, sim, "InitialEpoch"), _epoch(ex, sim, "FinalEpoch")
+    if t_end < t_start:
+        raise RunError("R701", f"{sim}.FinalEpoch is before its InitialEpoch", ex.res.span(sim, "FinalEpoch"))
+    step = float(v["MeasurementTimeStep"])
+    if (t_end - t_start) / step + 1 > MAX_EPOCHS:
+        raise RunError("R701", f"{sim}: more than {MAX_EPOCHS:,} measurement epochs; use a longer step",
+                       ex.res.span(sim, "MeasurementTimeStep"))
+    times = sample_times(t_start, t_end, step)
+    t0 = float(sc.epoch)
+    trajectory_of, _ = _od_propagation(ex, str(v["Propagator"]), min(t0, times[0]) - 10.0, max(t0, times[-1]), sc)
+    layout = Layout(tuple(links), osc, t0)
+    noise = bool(v["AddNoise"])
+    rng = np.random.default_rng(int(v["Seed"])) if noise else None
+    rows = simulate_rows(layout, times, trajectory_of(np.asarray(sc.rv, float), t0), rng)
+    if len(rows) == 0:
+        ex.ctx.warnings.append(f"{s.span}: warning[W604]: RunSimulator {sim}: no station sees {sc_name} between "
+                               f"{_utc(times[0])} and {_utc(times[-1])} UTC; the data files are empty")
+    files: dict[str, list[int]] = {}
+    for i, fs in enumerate(link_sets):
+        files.setdefault(fs, []).append(i)
+    written = []
+    for fs, idx in files.items():
+        path = _data_file(ex, fs, ex.res.span(fs, "FileName") if "FileName" in ex.res.spans.get(fs, {}) else s.span,
+                          False)
+        mine = rows.take(np.flatnonzero(np.isin(rows.link, idx)))
+        header = [f"simulated by {sim} from {sc_name} (Id {links[0].spacecraft_id}); noise {'on' if noise else 'off'}"
+                  + (f", seed {int(v['Seed'])}" if noise else ""),
+                  "light-time corrected (downlink; uplink for two-way), Earth-centred inertial, no media or "
+                  "relativity; Range two-way = round trip"]
+        if ex.ctx.silent:
+            continue
+        write_gmd(path, layout, mine, header)
+        if path.as_posix() not in ex.ctx.outputs:
+            ex.ctx.outputs.append(path.as_posix())
+        written.append({"file": path.name, "tracking_file_set": fs, "rows": int(len(mine))})
+    if ex.ctx.silent:
+        return
+    counts = _counts(layout, rows)
+    entry = {"command": "RunSimulator", "label": s.label or f"RunSimulator@{s.span.line}", "simulator": sim,
+             "spacecraft": sc_name, "span": {"start_utc": _utc(times[0]), "end_utc": _utc(times[-1]), "step_s": step,
+                                             "epochs": int(len(times))},
+             "noise": noise, "seed": int(v["Seed"]) if noise else None, "files": written,
+             "measurements": counts, "total_measurements": int(len(rows)),
+             "oscillator": {"bias_km_s": osc.bias, "drift_km_s2": osc.drift}}
+    ex.ctx.estimation_results.append(entry)
+    if not ex.ctx.quiet:
+        print(f"RunSimulator {entry['label']} ({sim}): {len(rows)} measurements of {sc_name} "
+              f"{_utc(times[0])} to {_utc(times[-1])} UTC -> " + ", ".join(w["file"] for w in written), flush=True)
+
+
+def _counts(layout, rows) -> dict[str, dict[str, int]]:
+    out: dict[str, dict[str, int]] = {}
+    for i, l in enumerate(layout.links):
+        row = out.setdefault(f"{l.station.name} ({l.way})", {})
+        for j, k in enumerate(l.kinds):
+            row[k] = int(np.count_nonzero((rows.link == i) & (rows.kind == j)))
+    return out
+
+
+def _snc(ex, est: str, sc) -> tuple[np.ndarray, str]:
+    """The spectral density (3x3 inertial, km²/s³) of the spacecraft's ProcessNoiseModel."""
+    name = ex.res.values[sc.name].get("ProcessNoiseModel")
+    if not name:
+        return np.zeros((3, 3)), "none"
+    v = ex.res.values[name]
+    sig = np.asarray(v["AccelNoiseSigma"] if v["AccelNoiseSigma"] is not None else [[1e-8] * 3], float).reshape(3)
+    cs = str(v["CoordinateSystem"])
+    axes = str((ex.res.values.get(cs) or {}).get("Axes", "MJ2000Eq"))
+    if axes not in ("MJ2000Eq", "ICRF") and not np.all(sig == sig[0]):
+        ex.ctx.warnings.append(f"{ex.res.span(name, 'CoordinateSystem')}: warning[W207]: {name}.CoordinateSystem = "
+                               f"{cs} ({axes} axes) is not modelled: the sigmas are applied in MJ2000Eq axes")
+    if float(v["UpdateTimeStep"]) != 0.0:
+        ex.ctx.warnings.append(f"{ex.res.span(name, 'UpdateTimeStep')}: warning[W207]: {name}.UpdateTimeStep is not "
+                               "modelled: the exact SNC noise of every interval between measurements is added")
+    return np.diag(sig**2), f"{name} (SNC, sigma {sig.tolist()} km/s^1.5)"
+
+
+def run_estimator(ex, s: A.RunEstimator) -> None:
+    from missionseq.covariance import CovarianceError, validate_covariance
+    from missionseq.od.estimators import batch_estimate, ekf_estimate
+    from missionseq.od.gmd import match_records, read_gmd
+    from missionseq.od.tracking import Layout, Rows
+
+    est = s.estimator
+    kind = ex.res.type_of(est)
+    v = ex.res.values[est]
+    sets = list(v.get("Measurements") or ())
+    links, sc_name, osc, _ = _set_links(ex, est, sets)
+    sc = ex.world.spacecraft[sc_name]
+    _no_thrust(ex, sc, "RunEstimator", s.span)
+    t0 = float(sc.epoch)
+    layout = Layout(tuple(links), osc, t0)
+    parts, unmatched, files = [], 0, []
+    for fs in dict.fromkeys(sets):
+        path = _data_file(ex, fs, ex.res.span(fs, "FileName") if "FileName" in ex.res.spans.get(fs, {}) else s.span,
+                          True)
+        try:
+            records = read_gmd(path)
+        except Exception as exc:  # GmdError: positioned at the file set
+            from missionseq.od.gmd import GmdError
+            if isinstance(exc, GmdError):
+                raise RunError("R703", str(exc), ex.res.span(fs, "FileName")) from exc
+            raise
+        rows, rest = match_records(records, layout)
+        parts.append(rows)
+        unmatched += len(rest)
+        files.append({"file": str(path.name), "records": len(records), "used": len(rows)})
+    rows = Rows(*(np.concatenate([getattr(r, f) for r in parts]) for f in ("t", "link", "kind", "value", "sigma",
+                                                                         "line"))).sorted()
+    if unmatched:
+        ex.ctx.warnings.append(f"{s.span}: warning[W605]: RunEstimator {est}: {unmatched} records of the data files "
+                               "match no tracking configuration of its Measurements (Ids, path or type) and are not "
+                               "used")
+    if len(rows) == 0:
+        ex.ctx.warnings.append(f"{s.span}: warning[W604]: RunEstimator {est}: the data files hold no measurement of "
+                               f"{sc_name}'s tracking configurations; no estimate, {sc_name} is unchanged")
+        return
+    trajectory_of, step = _od_propagation(ex, str(v["Propagator"]), min(t0, rows.t[0]) - 10.0,
+                                          max(t0, rows.t[-1]), sc)
+    P0 = None
+    if kind == "ExtendedKalmanFilter" or v.get("UseInitialCovariance"):
+        if sc.covariance is None:
+            raise RunError("R701", f"{est} needs an initial covariance: {sc_name} has no OrbitErrorCovariance", s.span)
+        try:
+            P0 = validate_covariance(sc.covariance, f"{sc_name}.OrbitErrorCovariance", size=6)
+        except CovarianceError as exc:
+            raise RunError("R701", str(exc), s.span) from exc
+    x0 = np.asarray(sc.rv, float).copy()
+    q_info = "none"
+    if kind == "BatchEstimator":
+        result = batch_estimate(layout, rows, lambda x: trajectory_of(x, t0), x0, P0=P0,
+                                max_iterations=int(v["MaximumIterations"]), relative_tolerance=float(v["RelativeTol"]))
+        if not result.converged:
+            ex.ctx.warnings.append(f"{s.span}: warning[W606]: RunEstimator {est}: not converged after "
+                                   f"{result.iterations} iterations (weighted RMS {result.history[-1]:.6g})")
+    else:
+        if rows.t[0] < t0:
+            raise RunError("R701", f"{est}: the data start at {_utc(rows.t[0])} UTC, before {sc_name}'s epoch "
+                                   f"{_utc(t0)} UTC: the filter runs forward from the spacecraft's state", s.span)
+        q, q_info = _snc(ex, est, sc)
+        result = ekf_estimate(layout, rows, step, x0, P0, q=q, map_epoch=t0)
+    sc.rv = result.state.copy()
+    sc.covariance = result.state_covariance.copy()
+    sc.covariance_epoch = t0
+    if ex.ctx.silent:
+        return
+    entry = _estimate_entry(s, est, kind, sc_name, t0, layout, result, files, q_info, P0 is not None)
+    ex.ctx.estimation_results.append(entry)
+    text = _estimate_report(entry)
+    _write_report(ex, est, text)
+    if not ex.ctx.quiet:
+        print(text, file=sys.stdout, flush=True)
+
+
+def residual_table(layout, result) -> list[dict]:
+    """Per link and type: count, mean and RMS of the residuals and of the residuals over their σ."""
+    out = []
+    rows = result.rows
+    for i, l in enumerate(layout.links):
+        for j, k in enumerate(l.kinds):
+            m = (rows.link == i) & (rows.kind == j)
+            if not np.any(m):
+                continue
+            r = result.residuals[m]
+            z = r / result.residual_sigma[m]
+            out.append({"station": l.station.name, "way": l.way, "type": k, "count": int(np.count_nonzero(m)),
+                        "mean": float(np.mean(r)), "rms": float(np.sqrt(np.mean(r * r))),
+                        "mean_over_sigma": float(np.mean(z)), "rms_over_sigma": float(np.sqrt(np.mean(z * z))),
+                        "max_abs_over_sigma": float(np.max(np.abs(z)))})
+    return out
+
+
+def _estimate_entry(s, est, kind, sc_name, t0, layout, result, files, q_info, apriori) -> dict:
+    from missionseq.od.measurements import UNITS
+
+    P = result.covariance
+    Pxx = P[:6, :6]
+    sig = np.sqrt(np.diag(Pxx))
+    extras = [{"name": n, "estimate": float(result.params[6 + i]), "sigma": float(np.sqrt(P[6 + i, 6 + i])),
+               "unit": u} for i, (n, u) in enumerate(zip(result.names[6:], layout.units()[6:]))]
+    return {
+        "command": "RunEstimator", "label": s.label or f"RunEstimator@{s.span.line}", "estimator": est,
+        "method": "batch least squares" if kind == "BatchEstimator" else "extended Kalman filter",
+        "spacecraft": sc_name, "epoch_utc": _utc(t0), "epoch_tdb_seconds_past_j2000": t0, "frame": FRAME,
+        "files": files, "apriori": "OrbitErrorCovariance" if apriori else "none", "process_noise": q_info,
+        "converged": bool(result.converged), "iterations": int(result.iterations),
+        "weighted_rms": result.weighted_rms, "rms_history": result.history,
+        "total_measurements": int(len(result.rows)), "measurements": _counts(layout, result.rows),
+        "state": result.state.tolist(), "estimated_parameters": extras,
+        "residuals": residual_table(layout, result),
+        "covariance": Pxx.tolist(), "sigma_position_km": sig[:3].tolist(), "sigma_velocity_km_s": sig[3:].tolist(),
+        "rss_position_km": float(np.sqrt(np.trace(Pxx[:3, :3]))),
+        "rss_velocity_km_s": float(np.sqrt(np.trace(Pxx[3:, 3:]))),
+        "parameter_names": result.names, "parameter_covariance": P.tolist(),
+        "units": {k: UNITS[k] for k in UNITS},
+    }
+
+
+def _estimate_report(e: dict) -> str:
+    lines = [f"RunEstimator {e['label']} ({e['estimator']}, {e['method']}): {e['spacecraft']} at {e['epoch_utc']} UTC",
+             f"  data: " + ", ".join(f"{f['file']} ({f['used']} of {f['records']} records)" for f in e["files"])
+             + f"; a priori: {e['apriori']}; process noise: {e['process_noise']}",
+             f"  {e['total_measurements']} measurements; "
+             + (f"{e['iterations']} iterations, {'converged' if e['converged'] else 'NOT converged'}; "
+                if e["method"].startswith("batch") else "")
+             + f"weighted RMS {e['weighted_rms']:.6g}"]
+    lines.append("  residuals (observed - computed) per station and type:")
+    lines.append(f"    {'station':<14}{'way':<9}{'type':<11}{'count':>6}{'mean':>14}{'RMS':>14}{'mean/σ':>9}"
+                 f"{'RMS/σ':>8}{'max|r/σ|':>9}")
+    for r in e["residuals"]:
+        lines.append(f"    {r['station']:<14}{r['way']:<9}{r['type']:<11}{r['count']:>6}{r['mean']:>14.6e}"
+                     f"{r['rms']:>14.6e}{r['mean_over_sigma']:>9.3f}{r['rms_over_sigma']:>8.3f}"
+                     f"{r['max_abs_over_sigma']:>9.3f}")
+    x = e["state"]
+    lines.append(f"  estimated state (EarthMJ2000Eq): r = [{x[0]:.6f}, {x[1]:.6f}, {x[2]:.6f}] km, "
+                 f"v = [{x[3]:.9f}, {x[4]:.9f}, {x[5]:.9f}] km/s")
+    for p in e["estimated_parameters"]:
+        lines.append(f"  {p['name']}: {p['estimate']:.6e} ± {p['sigma']:.3e} {p['unit']}")
+    lines.append(_sigma_line(e))
+    lines.append(f"  stored in {e['spacecraft']}'s state and OrbitErrorCovariance")
+    return "\n".join(lines) + "\n"

@@ -388,6 +388,27 @@ class RunCovarianceAnalysis(_Node):
 
 
 @_node
+class RunSimulator(_Node):
+    """``RunSimulator ['label'] Simulator``: simulate tracking data and write it to the data files."""
+
+    label: str | None
+    simulator: str
+    simulator_span: Span
+    span: Span
+
+
+@_node
+class RunEstimator(_Node):
+    """``RunEstimator ['label'] Estimator``: estimate the spacecraft's state from tracking data files
+    with a ``BatchEstimator`` or an ``ExtendedKalmanFilter``."""
+
+    label: str | None
+    estimator: str
+    estimator_span: Span
+    span: Span
+
+
+@_node
 class OtherCommand(_Node):
     """A command the language accepts but the engine does not model (``PenUp``, ``MarkPoint``,
     ``ClearPlot``, ...): the checker warns (plot-only) or errors (cannot execute)."""
@@ -482,6 +503,8 @@ Stmt = Union[
     Toggle,
     Stop,
     RunCovarianceAnalysis,
+    RunSimulator,
+    RunEstimator,
     OtherCommand,
     IfBlock,
     WhileBlock,

@@ -24,7 +24,7 @@ E113    not settable (assignment or ``Vary`` target)
 E114    command the engine cannot execute
 E115    stopping condition problem (no value; spacecraft not propagated)
 E116    bad ``Create Array`` dimensions / index
-E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis`` (no measurements, propagator, span, error model or noise)
+E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis``, ``RunSimulator`` or ``RunEstimator`` (no measurements, propagator, span, data file, error model or noise)
 E118    a value that needs physics missionseq does not model (drag, tides, relativity, user forces, blow-down)
 W201    unknown resource type (accepted, ignored)
 W202    GUI-only field (ignored)
@@ -675,6 +675,10 @@ class _Checker:
                 pass
             case A.RunCovarianceAnalysis():
                 estimation_check.check_estimator(self, s, self._checked_estimators)
+            case A.RunSimulator():
+                estimation_check.check_simulator(self, s, self._checked_estimators)
+            case A.RunEstimator():
+                estimation_check.check_run_estimator(self, s, self._checked_estimators)
             case A.OtherCommand() if s.keyword == "Global":
                 pass  # names the objects GMAT functions may use (missionseq.lang.functions); nothing to run
             case A.OtherCommand() if s.keyword == "CallFunction" and _SET_SEED.match(s.text):
@@ -686,12 +690,6 @@ class _Checker:
             case A.OtherCommand():
                 if s.keyword in PLOT_ONLY_COMMANDS:
                     self.bag.warn("W203", f"plot-only command '{s.keyword}' is ignored", s.span)
-                elif s.keyword in ("RunEstimator", "RunSimulator"):
-                    self.bag.error("E114", f"missionseq cannot execute the command '{s.keyword}' (it processes or "
-                                           "writes tracking data files)", s.span,
-                                   "RunCovarianceAnalysis <BatchEstimator> computes the formal covariance of "
-                                   "simulated tracking (set the estimator's InitialEpoch, FinalEpoch, "
-                                   "MeasurementTimeStep)")
                 else:
                     self.bag.error("E114", f"missionseq cannot execute the command '{s.keyword}'", s.span,
                                    did_you_mean(s.keyword, _COMMAND_NAMES))
@@ -1112,7 +1110,8 @@ _SET_SEED = re.compile(r"\s*SetSeed\s*\(\s*(\d+(?:\.0*)?)\s*\)\s*;?\s*$")
 
 _COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "Target", "Optimize", "Vary",
                   "Achieve", "Minimize", "NonlinearConstraint", "Report", "Toggle", "Stop", "If", "While", "For",
-                  "BeginScript", "Analyze", "RunCovarianceAnalysis") + PLOT_ONLY_COMMANDS
+                  "BeginScript", "Analyze", "RunCovarianceAnalysis", "RunSimulator",
+                  "RunEstimator") + PLOT_ONLY_COMMANDS
 
 
 def check(script: A.Script) -> CheckedScript:

@@ -1,5 +1,5 @@
-"""Checks of the orbit-determination resources and of ``RunCovarianceAnalysis`` (part of the
-checker; see :mod:`missionseq.lang.checker` for the codes).
+"""Checks of the orbit-determination resources and of ``RunCovarianceAnalysis``, ``RunSimulator``
+and ``RunEstimator`` (part of the checker; see :mod:`missionseq.lang.checker` for the codes).
 
 - ``TrackingFileSet.AddTrackingConfig = {{GDS, Sat, GDS}, 'Range', 'RangeRate'}``: each
   assignment adds one strand; names are resolved (E102/E108) and measurement types checked (E104)
@@ -14,7 +14,7 @@ from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import did_you_mean
 from missionseq.model import schema as S
 
-__all__ = ["check_tracking_config", "check_estimator", "tracking_strands"]
+__all__ = ["check_tracking_config", "check_estimator", "check_simulator", "check_run_estimator", "tracking_strands"]
 
 
 def _name(e) -> str | None:
@@ -110,36 +110,72 @@ def check_estimator(ck, s: A.RunCovarianceAnalysis, checked: set[str]) -> None:
     if obj is None or obj.name in checked:
         return
     checked.add(obj.name)
-    bag, est = ck.bag, obj.name
-    sets, _ = _last(ck, est, "Measurements")
-    sets = _names(sets)
-    if not sets:
-        bag.error("E117", f"BatchEstimator {est} has no Measurements (a list of TrackingFileSets)", s.estimator_span)
-    if _last(ck, est, "Propagator")[0] is None:
-        bag.error("E117", f"BatchEstimator {est} has no Propagator", s.estimator_span)
+    est = obj.name
     for f in ("InitialEpoch", "FinalEpoch"):
         if _last(ck, est, f)[0] is None:
-            bag.error("E117", f"BatchEstimator {est} has no {f}: the tracking span to simulate", s.estimator_span,
-                      f"set {est}.EpochFormat, {est}.InitialEpoch and {est}.FinalEpoch")
+            ck.bag.error("E117", f"BatchEstimator {est} has no {f}: the tracking span to simulate", s.estimator_span,
+                         f"set {est}.EpochFormat, {est}.InitialEpoch and {est}.FinalEpoch")
+    _check_setup(ck, est, "BatchEstimator", "Measurements", s.estimator_span, files=False)
+
+
+def check_simulator(ck, s: A.RunSimulator, checked: set[str]) -> None:
+    """``RunSimulator Sim``: data sets with files, a propagator and a span (E117)."""
+    obj = ck._need(s.simulator, s.simulator_span, ("Simulator",), "RunSimulator")
+    if obj is None or obj.name in checked:
+        return
+    checked.add(obj.name)
+    for f in ("InitialEpoch", "FinalEpoch"):
+        if _last(ck, obj.name, f)[0] is None:
+            ck.bag.error("E117", f"Simulator {obj.name} has no {f}: the span to simulate", s.simulator_span,
+                         f"set {obj.name}.EpochFormat, {obj.name}.InitialEpoch and {obj.name}.FinalEpoch")
+    _check_setup(ck, obj.name, "Simulator", "AddData", s.simulator_span, files=True)
+
+
+def check_run_estimator(ck, s: A.RunEstimator, checked: set[str]) -> None:
+    """``RunEstimator Est``: a BatchEstimator or ExtendedKalmanFilter reading data files (E117)."""
+    obj = ck._need(s.estimator, s.estimator_span, ("BatchEstimator", "ExtendedKalmanFilter"), "RunEstimator")
+    if obj is None or obj.name in checked:
+        return
+    checked.add(obj.name)
+    sc = _check_setup(ck, obj.name, obj.type_name, "Measurements", s.estimator_span, files=True)
+    if obj.type_name == "ExtendedKalmanFilter" and sc is not None:
+        if _last(ck, sc, "OrbitErrorCovariance")[0] is None:
+            ck.bag.error("E117", f"ExtendedKalmanFilter {obj.name} needs the initial covariance of {sc}: set "
+                                 f"{sc}.OrbitErrorCovariance", s.estimator_span)
+
+
+def _check_setup(ck, est: str, kind: str, field: str, span, files: bool) -> str | None:
+    """Common checks of an estimator's or simulator's data sets; returns the tracked spacecraft."""
+    bag = ck.bag
+    sets, _ = _last(ck, est, field)
+    sets = _names(sets)
+    if not sets:
+        bag.error("E117", f"{kind} {est} has no {field} (a list of TrackingFileSets)", span)
+    if _last(ck, est, "Propagator")[0] is None:
+        bag.error("E117", f"{kind} {est} has no Propagator", span)
     spacecraft: dict[str, object] = {}
     stations: dict[str, set[str]] = {}
     for fs in sets:
         strands = tracking_strands(ck.assignments.get(fs, []))
         if not strands:
             bag.error("E117", f"TrackingFileSet {fs} has no AddTrackingConfig", ck.objects[fs].span)
-        for names, types, span in strands:
+        if files and not _names(_last(ck, fs, "FileName")[0]):
+            bag.error("E117", f"TrackingFileSet {fs} has no FileName: the tracking-data file", ck.objects[fs].span,
+                      f"{fs}.FileName = {{'{fs}.gmd'}}")
+        for names, types, sspan in strands:
             for n in names:
                 if ck.objects[n].type_name == "Spacecraft":
-                    spacecraft.setdefault(n, span)
+                    spacecraft.setdefault(n, sspan)
                 else:
                     stations.setdefault(n, set()).update(types)
-                    _check_types(ck, n, types, span)
+                    _check_types(ck, n, types, sspan)
     if len(spacecraft) > 1:
         first, *others = spacecraft
-        bag.error("E117", f"BatchEstimator {est} tracks {', '.join(spacecraft)}: one spacecraft per estimator "
+        bag.error("E117", f"{kind} {est} tracks {', '.join(spacecraft)}: one spacecraft per estimator "
                           "is modelled", spacecraft[others[0]])
     for st in stations:
         _check_location(ck, st)
+    return next(iter(spacecraft), None)
 
 
 def _check_types(ck, station: str, types, span) -> None:

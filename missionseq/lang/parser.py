@@ -74,6 +74,7 @@ _CLOSERS = {v: k for k, v in _OPENERS.items()}
 _COMMANDS = {
     "PROPAGATE", "MANEUVER", "BEGIN_FINITE_BURN", "END_FINITE_BURN", "VARY", "ACHIEVE",
     "MINIMIZE", "NONLINEAR_CONSTRAINT", "REPORT", "TOGGLE", "STOP", "RUN_COVARIANCE",
+    "RUN_SIMULATOR", "RUN_ESTIMATOR",
 }
 _STATEMENT_KEYWORDS = {"CREATE", "BEGIN_MISSION", "ELSE"} | _COMMANDS | set(_OPENERS) | set(_CLOSERS)
 _LABELLED = _STATEMENT_KEYWORDS - {"CREATE"}
@@ -760,6 +761,12 @@ class _Builder:
         tok = self.first_token(n, "NAME")
         return ast.RunCovarianceAnalysis(self.label(n.children), str(tok.value), self.span(tok), self.span(n))
 
+    def r_run_od(self, n: Tree) -> ast.RunSimulator | ast.RunEstimator:
+        kw = n.children[0]
+        tok = self.first_token(n, "NAME")
+        node = ast.RunSimulator if kw.type == "RUN_SIMULATOR" else ast.RunEstimator
+        return node(self.label(n.children), str(tok.value), self.span(tok), self.span(n))
+
     def r_other_command(self, n: Tree) -> ast.OtherCommand:
         kw = n.children[0]
         text = self.first_token(n, "OTHER_TEXT")
@@ -1214,6 +1221,7 @@ _NODE_KEYWORDS = {
     ast.Minimize: "Minimize", ast.NonlinearConstraint: "NonlinearConstraint", ast.Report: "Report",
     ast.Toggle: "Toggle", ast.Stop: "Stop", ast.IfBlock: "If", ast.WhileBlock: "While", ast.ForBlock: "For",
     ast.ScriptBlock: "BeginScript", ast.AnalyzeBlock: "Analyze", ast.RunCovarianceAnalysis: "RunCovarianceAnalysis",
+    ast.RunSimulator: "RunSimulator", ast.RunEstimator: "RunEstimator",
 }
 
 

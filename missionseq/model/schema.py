@@ -130,7 +130,7 @@ _ATTITUDE_FIELDS = (
     "BodySpinAxisX", "BodySpinAxisY", "BodySpinAxisZ", "NutationReferenceVectorX", "NutationReferenceVectorY",
     "NutationReferenceVectorZ",
 )
-_ESTIMATION_FIELDS = ("SolveFors", "CdSigma", "CrSigma", "EstimationStateType", "ProcessNoiseModel",
+_ESTIMATION_FIELDS = ("SolveFors", "CdSigma", "CrSigma", "EstimationStateType",
                       "AddPlates", "SPADSRPInterpolationMethod", "SPADDragFile", "SPADDragScaleFactor",
                       "SPADDragInterpolationMethod", "TLONG", "Cd_Sigma", "Cr_Sigma", "SPADSRPFile",
                       "SPADSRPScaleFactor", "SPADSRPScaleFactorSigma", "SPADDragScaleFactorSigma",
@@ -174,6 +174,7 @@ SPACECRAFT = TypeSpec(
                              doc="Antenna and Transponder (GMAT's tracking hardware) are accepted and unused"),
         "OrbitErrorCovariance": FieldSpec("matrix", None, shape=(6, 6),
                                           doc="6x6 km, km/s; symmetric positive semi-definite"),
+        "ProcessNoiseModel": _ref("ProcessNoiseModel", doc="SNC process noise of an ExtendedKalmanFilter"),
         "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
                                   doc="opt-in repair of a non-PSD OrbitErrorCovariance (extension)"),
         "Id": _str("SatId"), "NAIFId": _int(), "NAIFIdReferenceFrame": _int(),
@@ -402,12 +403,20 @@ ERROR_MODEL = TypeSpec("ErrorModel", {
     "NoiseSigma": _real(lo=0.0, lo_open=True, doc="1-σ noise, required: km, km/s or deg"),
     "Bias": _real(0.0, doc="true bias of simulated data (estimator Monte Carlo); same unit"),
     "BiasSigma": _real(1e70, lo=0.0, lo_open=True, doc="a priori σ of a solved-for bias (1e70: none)"),
-    "SolveFors": _list(builtins=("Bias",), doc="{} or {Bias}: one constant bias per station estimated"),
+    "SolveFors": _list(builtins=("Bias", "OscillatorBias", "OscillatorDrift"),
+                       doc="{Bias}: one constant bias per station estimated; OscillatorBias, OscillatorDrift "
+                           "(extension, one-way RangeRate): the onboard oscillator's offset, one for all stations"),
+    "OscillatorBias": _real(0.0, doc="extension: true one-way Doppler offset of simulated data, km/s"),
+    "OscillatorBiasSigma": _real(1e70, lo=0.0, lo_open=True, doc="extension: its a priori σ, km/s (1e70: none)"),
+    "OscillatorDrift": _real(0.0, doc="extension: true drift of that offset, km/s²"),
+    "OscillatorDriftSigma": _real(1e70, lo=0.0, lo_open=True, doc="extension: its a priori σ, km/s² (1e70: none)"),
 }, category="estimation", doc="Noise and bias of one measurement type.")
 TRACKING_FILE_SET = TypeSpec("TrackingFileSet", {
     "AddTrackingConfig": FieldSpec("tracking", doc="{{Station, Sat, Station}, 'Range', 'RangeRate'}; "
                                                    "each assignment adds one strand"),
-    **_unmodelled("FileName", "RampTable", "UseLightTime", "UseRelativityCorrection", "UseETminusTAI",
+    "FileName": _list(doc="the tracking-data file (GMD layout) RunSimulator writes and RunEstimator reads; "
+                          "one name"),
+    **_unmodelled("RampTable", "UseLightTime", "UseRelativityCorrection", "UseETminusTAI",
                   "SimRangeModuloConstant", "SimDopplerCountInterval", "DataFilters", "AberrationCorrection",
                   "TimeGapForPassBreak", "MaxCentralAngleOfRayPath", "MinHeightOfRayPath",
                   "SimTDRSServiceAccessList", "SimTDRSSmarId", "SimTDRSTrackerType", "SimTDRSNode4Frequency",
@@ -426,13 +435,44 @@ BATCH_ESTIMATOR = TypeSpec("BatchEstimator", {
     "MeasurementTimeStep": _real(60.0, lo=0.0, lo_open=True, doc="extension: s between measurements"),
     "UseInitialCovariance": _bool(False, doc="a priori: the spacecraft's OrbitErrorCovariance (else none)"),
     "ReportFile": _str("", doc="estimation report; default <name>.txt"),
-    **_unmodelled("MaximumIterations", "AbsoluteTol", "RelativeTol", "MaxConsecutiveDivergences",
+    "MaximumIterations": _int(15, lo=1, doc="RunEstimator: most Gauss-Newton iterations"),
+    "RelativeTol": _real(1e-4, lo=0.0, lo_open=True,
+                         doc="RunEstimator: converged when the weighted RMS changes by less than this, relative"),
+    **_unmodelled("AbsoluteTol", "MaxConsecutiveDivergences",
                   "OLSEInitialRMSSigma", "OLSEMultiplicativeConstant", "OLSEAdditiveConstant", "OLSEUseRMSP",
                   "ILSEMaximumIterations", "ILSEMultiplicativeConstant", "InversionAlgorithm", "DataFile",
                   "MatlabFile", "ShowAllResiduals", "ShowProgress", "ReportStyle", "FreezeIteration",
                   "FreezeMeasurementEditing", "ResetBestRMSIfDiverging", "DataFilters", "StatisticsType",
                   "ConvergentStatusFile"),
-}, category="estimation", doc="Batch least squares; `RunCovarianceAnalysis` computes its formal covariance.")
+}, category="estimation", doc="Batch least squares; `RunCovarianceAnalysis` computes its formal covariance, "
+                               "`RunEstimator` estimates from a tracking file.")
+SIMULATOR = TypeSpec("Simulator", {
+    "AddData": _list("TrackingFileSet", doc="required: the strands to simulate; each set's FileName is written"),
+    "EpochFormat": _enum("TAIModJulian", *EPOCH_FORMATS, doc="format of InitialEpoch, FinalEpoch"),
+    "InitialEpoch": FieldSpec("epoch", None, doc="required: first measurement epoch"),
+    "FinalEpoch": FieldSpec("epoch", None, doc="required: last measurement epoch"),
+    "MeasurementTimeStep": _real(60.0, lo=0.0, lo_open=True, doc="s between measurement epochs"),
+    "Propagator": _ref("Propagator", doc="required: propagates the true trajectory"),
+    "AddNoise": _bool(False, doc="Gaussian noise of each ErrorModel's NoiseSigma (On/Off)"),
+    "Seed": _int(1, lo=0, doc="extension: seed of the noise (GMAT draws a random one)"),
+    **_unmodelled("DataFilters"),
+}, category="estimation", doc="Simulates tracking data (`RunSimulator`).")
+PROCESS_NOISE_MODEL = TypeSpec("ProcessNoiseModel", {
+    "Type": _enum("StateNoiseCompensation", "StateNoiseCompensation"),
+    "AccelNoiseSigma": FieldSpec("matrix", None, shape=(1, 3),
+                                 doc="[q1 q2 q3]: root spectral density of a white acceleration, km/s^1.5"),
+    "CoordinateSystem": _CS_REF,
+    "UpdateTimeStep": _real(0.0, lo=0.0, doc="s; missionseq adds the exact Q of every interval (warned if set)"),
+}, category="estimation", doc="SNC process noise of an ExtendedKalmanFilter (Tapley, Schutz and Born 4.9).")
+EXTENDED_KALMAN_FILTER = TypeSpec("ExtendedKalmanFilter", {
+    "Measurements": _list("TrackingFileSet", doc="required: the data files and strands to process"),
+    "Propagator": _ref("Propagator", doc="required: propagates the estimate and its STM"),
+    "ReportFile": _str("", doc="estimation report; default <name>.txt"),
+    **_unmodelled("AddPredictToMatlabFile", "DataFilters", "DelayRectifyTimeSpan", "InputWarmStartFile",
+                  "MatlabFile", "MeasDeweightingCoefficient", "MeasDeweightingSigmaThreshold",
+                  "OutputWarmStartFile", "PredictTimeSpan", "ReportStyle", "ScaledResidualThreshold",
+                  "ShowAllResiduals", "ShowProgress", "WarmStartEpoch", "WarmStartEpochFormat"),
+}, category="estimation", doc="Sequential estimator (`RunEstimator`); the estimate goes to the spacecraft's epoch.")
 
 FORMATION = TypeSpec("Formation", {
     "Add": _list("Spacecraft", doc="the spacecraft a Propagate of the formation moves together"),
@@ -447,7 +487,7 @@ GMAT_FUNCTION = TypeSpec("GmatFunction", {
 UNMODELLED_TYPES = (
     "OpenFramesInterface", "OpenFramesView", "GroundTrackPlot", "OrbitView3D", "Enhanced3DView",
     "DynamicDataDisplay", "EventLocator", "ContactLocator", "EclipseLocator", "SolarSystem",
-    "Antenna", "Transponder", "Transmitter", "Receiver", "Simulator", "AcceptFilter", "RejectFilter",
+    "Antenna", "Transponder", "Transmitter", "Receiver", "AcceptFilter", "RejectFilter",
 )
 
 TYPES: dict[str, TypeSpec] = {
@@ -458,7 +498,7 @@ TYPES: dict[str, TypeSpec] = {
         LIBRATION_POINT, BARYCENTER, VARIABLE, ARRAY, STRING, REPORT_FILE, EPHEMERIS_FILE, XY_PLOT,
         ORBIT_VIEW, DIFFERENTIAL_CORRECTOR, IPOPT_OPTIMIZER, *_GMAT_OPTIMIZERS.values(),
         UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO, GROUND_STATION, ERROR_MODEL, TRACKING_FILE_SET,
-        BATCH_ESTIMATOR, FORMATION, GMAT_FUNCTION,
+        BATCH_ESTIMATOR, SIMULATOR, PROCESS_NOISE_MODEL, EXTENDED_KALMAN_FILTER, FORMATION, GMAT_FUNCTION,
     )
 }
 for _name in UNMODELLED_TYPES:

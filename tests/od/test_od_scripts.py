@@ -259,12 +259,10 @@ def test_malformed_tracking_configs_are_positioned_errors(value, code):
     assert any(c == code and ln == _line(text, f"Data.AddTrackingConfig = {value}") for c, ln, _ in errs), errs
 
 
-def test_run_estimator_points_to_run_covariance_analysis():
+def test_run_estimator_needs_a_data_file():
     text = _variant({"RunCovarianceAnalysis": "RunEstimator BLS"})
-    with pytest.raises(ScriptError) as ei:
-        check(parse_text(text, "od.mission"))
-    d = next(d for d in ei.value.diagnostics if d.code == "E114")
-    assert d.span.line == _line(text, "RunEstimator") and "RunCovarianceAnalysis" in d.hint
+    errs = _errors(text)
+    assert any(c == "E117" and ln == _line(text, "Create TrackingFileSet") and "FileName" in m for c, ln, m in errs), errs
 
 
 def test_the_propagator_central_body_does_not_change_the_covariance(tmp_path):
