@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from missionseq.od.batch import formal_covariance
 from missionseq.od.errors import ODError
 from missionseq.od.lighttime import C_KM_S
-from missionseq.od.tracking import T_HAT_TOL, Layout, Rows, evaluate, model, wrap_residuals
+from missionseq.od.tracking import Layout, Rows, evaluate, model, settled, wrap_residuals
 
 __all__ = ["Estimate", "batch_estimate", "ekf_estimate", "snc_process_noise", "map_estimate"]
 
@@ -194,7 +194,7 @@ def ekf_estimate(layout: Layout, rows: Rows, step: Stepper, x0: NDArray[np.float
         for _ in range(4):
             xs, Phi = step(t, x, t_hat)
             z, Hx, t2 = model(layout, sub, np.repeat(xs[None], len(g), 0), np.full(len(g), t_hat))
-            if abs(t2[0] - t_hat) <= T_HAT_TOL:
+            if settled(t2[:1], np.array([t_hat])):
                 break
             t_hat = float(t2[0])
         else:

@@ -31,10 +31,19 @@ from missionseq.od.lighttime import C_KM_S, light_time_measure
 from missionseq.od.measurements import MEASUREMENT_TYPES, elevation_deg
 from missionseq.od.stations import GroundStation
 
-__all__ = ["Link", "Oscillator", "Rows", "Layout", "evaluate", "T_HAT_TOL", "simulate_rows", "wrap_residuals"]
+__all__ = ["Link", "Oscillator", "Rows", "Layout", "evaluate", "T_HAT_TOL", "settled", "simulate_rows", "wrap_residuals"]
 
-#: the spacecraft's state is used at most this far (s) from the solved transmit epoch
-T_HAT_TOL = 1e-6
+#: the spacecraft's state is used at most this far (s) from the solved transmit epoch: two float
+#: spacings of absolute epochs near 2020 (1.2e-7 s); the straight-line motion over it costs
+#: ``a T_HAT_TOL`` in range rate (2.5e-10 km/s at a = 1e-3 km/s²)
+T_HAT_TOL = 2.5e-7
+
+
+def settled(t2: NDArray[np.float64], t_hat: NDArray[np.float64]) -> bool:
+    """Whether the solved transmit epochs ``t2`` are within :data:`T_HAT_TOL` of ``t̂``, or within
+    two float spacings of the epochs where those are wider (after 2038 in TDB seconds past J2000)."""
+    tol = np.maximum(T_HAT_TOL, 2.0 * np.spacing(np.abs(t_hat)))
+    return bool(np.all(np.abs(t2 - t_hat) <= tol))
 
 
 @dataclass(frozen=True)
@@ -231,7 +240,7 @@ def evaluate(layout: Layout, rows: Rows, trajectory: Trajectory, t_hat: NDArray[
         st, stm = trajectory(uniq)
         states, stms = st[inv], stm[inv]
         z, H, t2 = model(layout, rows, states, t_hat)
-        if len(rows) == 0 or np.max(np.abs(t2 - t_hat)) <= T_HAT_TOL:
+        if len(rows) == 0 or settled(t2, t_hat):
             return z, H, stms, t_hat, states
         t_hat = t2
     raise ODError(f"the light-time solution did not settle within {max_passes} propagations "
