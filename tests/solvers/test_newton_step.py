@@ -307,7 +307,11 @@ def test_dense_conditioning_is_the_svd_of_the_weighted_equilibrated_jacobian():
     b = b / np.linalg.norm(b, axis=1)[:, None]
     b = b / np.linalg.norm(b, axis=0)[None, :]
     s = np.linalg.svd(b, compute_uv=False)
-    np.testing.assert_allclose([cond["sigma_max"], cond["sigma_min"]], [s[0], s[-1]], rtol=1e-6)
+    np.testing.assert_allclose(cond["sigma_max"], s[0], rtol=1e-6)
+    # an SVD is backward stable: each singular value is exact to a few eps * sigma_max in absolute
+    # terms, so sigma_min (4.5e-11 here, condition 3e10) carries only ~1e-5 relative accuracy and
+    # two LAPACK builds differ by 2e-6 of it; compare it to that attainable accuracy
+    np.testing.assert_allclose(cond["sigma_min"], s[-1], rtol=0, atol=16 * np.finfo(float).eps * s[0])
     assert cond["rank_tolerance"] == 1e-14 and cond["shape"] == [10, 10] and cond["estimated"] is False
 
 
@@ -462,7 +466,9 @@ def test_finite_differences_reduced_to_a_structure():
     full = solve(circle_line, vs, np.full(2, 1e-10), jacobian_structure=([0, 0, 1, 1], [0, 1, 0, 1]))
     plain = solve(circle_line, vs, np.full(2, 1e-10))
     assert full.success and sp.issparse(full.jacobian) and full.nit == plain.nit
-    np.testing.assert_allclose(full.jacobian.toarray(), plain.jacobian, rtol=0, atol=0)
+    # the sparse and dense steps round differently (by ~1e-16 in the iterate, LAPACK-build
+    # dependent), so the final finite differences agree to their rounding (~1e-11), not bit for bit
+    np.testing.assert_allclose(full.jacobian.toarray(), plain.jacobian, rtol=1e-10, atol=0)
     partial = solve(circle_line, vs, np.full(2, 1e-10), jacobian_structure=([0, 0, 1], [0, 1, 1]),
                     max_iterations=60)
     assert partial.success
