@@ -132,7 +132,9 @@ def run_covariance_analysis(ex, s: A.RunCovarianceAnalysis) -> None:
     times = sample_times(t_start, t_end, step)
     t0 = float(sc.epoch)
     prop_name = str(v["Propagator"])
-    prop = ex.propagation.propagator(prop_name, min(t0, times[0]), max(t0, times[-1]))
+    t_map = _estimation_epoch(ex, est)
+    span = [t0, times[0], times[-1]] + ([t_map] if t_map is not None else [])
+    prop = ex.propagation.propagator(prop_name, min(span), max(span))
     central = ex.propagation.setup(prop_name).central
     x0 = ex.frames.relative_to_body(np.asarray(sc.rv)[None, :], np.array([t0]), central)[0]
     srp = (sc.cr, sc.srp_area) if prop.spec.force_model.srp is not None else None
@@ -149,11 +151,22 @@ def run_covariance_analysis(ex, s: A.RunCovarianceAnalysis) -> None:
     _, H = design(geometry, obs, states, stm)
     lam = information_matrix(H, obs.sigma, apriori_information(geometry, P0))
     P = formal_covariance(lam, geometry.parameter_names())
+    t_out = t0
+    if t_map is not None and t_map != t0:  # the covariance (and the spacecraft) mapped with the STM
+        x_m, phi = stm_trajectory(prop, t0, x0, [t_map], mass=sc.total_mass, srp=srp)
+        F = np.eye(len(P))
+        F[:6, :6] = phi[0]
+        P = F @ P @ F.T
+        P = 0.5 * (P + P.T)
+        sc.rv = ex.propagation._from_central(x_m, np.array([t_map]), central)[0].copy()
+        sc.epoch = t_out = t_map
     sc.covariance = P[:6, :6].copy()
-    sc.covariance_epoch = t0
+    sc.covariance_epoch = t_out
     if ex.ctx.silent:
         return  # inside a solver's iterations: the converged pass records it
-    entry = _entry(s, est, sc_name, t0, times, geometry, obs, info, apriori, P)
+    entry = _entry(s, est, sc_name, t_out, times, geometry, obs, info, apriori, P)
+    if t_out != t0:
+        entry["mapped_from_utc"] = _utc(t0)
     ex.ctx.estimation_results.append(entry)
     text = report_text(entry)
     _write_report(ex, est, text)
@@ -228,6 +241,8 @@ def report_text(e: dict) -> str:
     for row in e["covariance"]:
         lines.append("    " + " ".join(f"{x:14.6e}" for x in row))
     lines.append(_sigma_line(e))
+    if "mapped_from_utc" in e:
+        lines.append(f"  mapped with the STM from {e['mapped_from_utc']} UTC to the EstimationEpoch {e['epoch_utc']} UTC")
     lines.append(f"  stored in {e['spacecraft']}.OrbitErrorCovariance")
     return "\n".join(lines) + "\n"
 
@@ -469,7 +484,7 @@ def _snc(ex, est: str, sc) -> tuple[np.ndarray, str]:
 
 def run_estimator(ex, s: A.RunEstimator) -> None:
     from missionseq.covariance import CovarianceError, validate_covariance
-    from missionseq.od.estimators import batch_estimate, ekf_estimate
+    from missionseq.od.estimators import batch_estimate, ekf_estimate, map_estimate
     from missionseq.od.gmd import match_records, read_gmd
     from missionseq.od.tracking import Layout, Rows
 
@@ -507,8 +522,11 @@ def run_estimator(ex, s: A.RunEstimator) -> None:
         ex.ctx.warnings.append(f"{s.span}: warning[W604]: RunEstimator {est}: the data files hold no measurement of "
                                f"{sc_name}'s tracking configurations; no estimate, {sc_name} is unchanged")
         return
-    trajectory_of, step = _od_propagation(ex, str(v["Propagator"]), min(t0, rows.t[0]) - 10.0,
-                                          max(t0, rows.t[-1]), sc)
+    t_map = _estimation_epoch(ex, est)
+    t_lo, t_hi = min(t0, rows.t[0]), max(t0, rows.t[-1])
+    if t_map is not None:
+        t_lo, t_hi = min(t_lo, t_map), max(t_hi, t_map)
+    trajectory_of, step = _od_propagation(ex, str(v["Propagator"]), t_lo - 10.0, t_hi, sc)
     P0 = None
     if kind == "ExtendedKalmanFilter" or v.get("UseInitialCovariance"):
         if sc.covariance is None:
@@ -518,7 +536,7 @@ def run_estimator(ex, s: A.RunEstimator) -> None:
         except CovarianceError as exc:
             raise RunError("R701", str(exc), s.span) from exc
     x0 = np.asarray(sc.rv, float).copy()
-    q_info = "none"
+    q_info, q = "none", None
     if kind == "BatchEstimator":
         result = batch_estimate(layout, rows, lambda x: trajectory_of(x, t0), x0, P0=P0,
                                 max_iterations=int(v["MaximumIterations"]), relative_tolerance=float(v["RelativeTol"]))
@@ -530,18 +548,98 @@ def run_estimator(ex, s: A.RunEstimator) -> None:
             raise RunError("R701", f"{est}: the data start at {_utc(rows.t[0])} UTC, before {sc_name}'s epoch "
                                    f"{_utc(t0)} UTC: the filter runs forward from the spacecraft's state", s.span)
         q, q_info = _snc(ex, est, sc)
-        result = ekf_estimate(layout, rows, step, x0, P0, q=q, map_epoch=t0)
+        result = ekf_estimate(layout, rows, step, x0, P0, q=q)
+    at_t0 = result if result.epoch == t0 else map_estimate(result, step, t0)
+    if t_map is not None and t_map != result.epoch:
+        # a filter's prediction beyond its data carries its process noise; a batch's mapping none
+        result = map_estimate(result, step, t_map, q=q if kind != "BatchEstimator" and t_map > result.epoch else None)
+    elif t_map is None:
+        result = at_t0
+    t_out = result.epoch
     sc.rv = result.state.copy()
+    sc.epoch = t_out
     sc.covariance = result.state_covariance.copy()
-    sc.covariance_epoch = t0
+    sc.covariance_epoch = t_out
     if ex.ctx.silent:
         return
-    entry = _estimate_entry(s, est, kind, sc_name, t0, layout, result, files, q_info, P0 is not None)
+    entry = _estimate_entry(s, est, kind, sc_name, t_out, layout, result, files, q_info, P0 is not None)
+    if t_out != t0:
+        entry["mapped_from_utc"] = _utc(t0 if kind == "BatchEstimator" else float(result.filter_epochs[-1]))
+    if bool(v["ShowAllResiduals"]):
+        _residual_plot(ex, est, layout, result, entry)
+    if int(v["MonteCarloRuns"]) > 0:
+        entry["consistency"] = _monte_carlo(ex, s, est, kind, layout, rows, step, at_t0.state, P0, q)
     ex.ctx.estimation_results.append(entry)
     text = _estimate_report(entry)
     _write_report(ex, est, text)
     if not ex.ctx.quiet:
         print(text, file=sys.stdout, flush=True)
+
+
+def _estimation_epoch(ex, est: str) -> float | None:
+    """``EstimationEpoch`` in TDB seconds, or None for FromParticipants (the spacecraft's epoch)."""
+    v = ex.res.values[est]
+    if str(v.get("EstimationEpoch", "FromParticipants")) == "FromParticipants":
+        return None
+    from missionseq.time import to_tdb
+
+    fmt, value = str(v["EstimationEpochFormat"]), v["EstimationEpoch"]
+    try:
+        return float(to_tdb(value if isinstance(value, str) and fmt.endswith("Gregorian") else float(value), fmt))
+    except (ValueError, TypeError, RunError) as exc:
+        raise RunError("R701", f"{est}.EstimationEpoch = {value!r} is not an epoch in {fmt}: {exc}",
+                       ex.res.span(est, "EstimationEpoch")) from exc
+
+
+def _output_png(ex, est: str, suffix: str):
+    from missionseq.io.paths import safe_output_path
+
+    path, _ = safe_output_path(ex.ctx.out_dir, f"{est}_{suffix}.png")
+    if path.as_posix() not in ex.ctx.outputs:
+        ex.ctx.outputs.append(path.as_posix())
+    return path
+
+
+def _residual_plot(ex, est, layout, result, entry) -> None:
+    from missionseq.od.plots import draw_residuals
+
+    path = _output_png(ex, est, "residuals")
+    draw_residuals(path, layout, result, f"{entry['label']} ({est}, {entry['method']}): residuals against their σ")
+    entry["residual_plot"] = path.name
+
+
+def _monte_carlo(ex, s, est, kind, layout, rows, step, x_ref, P0, q) -> dict:
+    """The OD Monte Carlo of ``MonteCarloRuns`` simulated-data runs about the estimated trajectory
+    (``x_ref`` at the spacecraft's epoch): its summary for run.json, and the plot."""
+    from missionseq.od import ODError
+    from missionseq.od.consistency import ekf_monte_carlo, linear_filter_monte_carlo
+    from missionseq.od.plots import draw_consistency
+
+    v = ex.res.values[est]
+    if P0 is None:
+        raise RunError("R701", f"{est}.MonteCarloRuns: the Monte Carlo draws each run's truth from the a priori: set "
+                               f"{est}.UseInitialCovariance = true (and the spacecraft's OrbitErrorCovariance)",
+                       ex.res.span(est, "MonteCarloRuns"))
+    runs, seed, method = int(v["MonteCarloRuns"]), int(v["MonteCarloSeed"]), str(v["MonteCarloMethod"])
+    q = None if kind == "BatchEstimator" else q
+    try:
+        if method == "Extended":
+            mc = ekf_monte_carlo(layout, rows, step, x_ref, P0, q=q, runs=runs, seed=seed)
+        else:
+            mc = linear_filter_monte_carlo(layout, rows, step, x_ref, P0, q=q, runs=runs, seed=seed)
+    except ODError as exc:
+        raise RunError("R701", f"{est}.MonteCarloRuns: {exc}", ex.res.span(est, "MonteCarloRuns")) from exc
+    out = mc.summary()
+    out["seed"] = seed
+    label = s.label or f"RunEstimator@{s.span.line}"
+    path = _output_png(ex, est, "consistency")
+    draw_consistency(path, mc, f"{label} ({est}): {mc.method} Monte Carlo, {runs} runs", layout.units())
+    out["plot"] = path.name
+    if not out["consistent"]:
+        ex.ctx.warnings.append(f"{s.span}: warning[W607]: RunEstimator {est}: the NEES of its {runs}-run Monte Carlo "
+                               f"is inside its 95 % chi-square bounds at {100 * out['fraction_inside']:.1f} % of the "
+                               f"epochs (< 95 %): the filter is not consistent with the simulated truth")
+    return out
 
 
 def residual_table(layout, result) -> list[dict]:
@@ -609,5 +707,13 @@ def _estimate_report(e: dict) -> str:
     for p in e["estimated_parameters"]:
         lines.append(f"  {p['name']}: {p['estimate']:.6e} ± {p['sigma']:.3e} {p['unit']}")
     lines.append(_sigma_line(e))
+    if "mapped_from_utc" in e:
+        lines.append(f"  mapped with the STM from {e['mapped_from_utc']} UTC to the EstimationEpoch {e['epoch_utc']} UTC")
+    c = e.get("consistency")
+    if c:
+        lines.append(f"  OD Monte Carlo ({c['method']}, {c['runs']} runs, seed {c['seed']}): NEES inside "
+                     f"[{c['nees_bounds'][0]:.4g}, {c['nees_bounds'][1]:.4g}] at {100 * c['fraction_inside']:.1f} % of "
+                     f"{c['epochs']} epochs (mean {c['nees_mean']:.4g}, dimension {c['dimension']}): "
+                     + ("consistent" if c["consistent"] else "NOT consistent"))
     lines.append(f"  stored in {e['spacecraft']}'s state and OrbitErrorCovariance")
     return "\n".join(lines) + "\n"

@@ -202,11 +202,23 @@ class _Checker:
                     continue
                 value = last[f][0]
                 literal = value.value if isinstance(value, A.String) else self._literal_number(value)
-                if literal is None or not isinstance(fmt, str):
+                if literal is None:
+                    literal = self._bare_name(value)
+                f_fmt = fmt
+                if f + "Format" in spec.fields:  # EstimationEpoch: its own EstimationEpochFormat
+                    f_fmt = (self._bare_name(last[f + "Format"][0]) if f + "Format" in last
+                             else spec.fields[f + "Format"].default)
+                    if literal == "FromParticipants":
+                        continue
+                    if f_fmt == "FromParticipants":
+                        self.bag.error("E105", f"{name}.{f} = {literal!r} needs {name}.{f}Format set to the format "
+                                               "of that epoch (it is FromParticipants)", value.span)
+                        continue
+                if literal is None or not isinstance(f_fmt, str):
                     continue
-                problem = epoch_problem(literal, fmt)
+                problem = epoch_problem(literal, f_fmt)
                 if problem is not None:
-                    self.bag.error("E105", f"{name}.{f} ({fmt}): {problem}", value.span)
+                    self.bag.error("E105", f"{name}.{f} ({f_fmt}): {problem}", value.span)
 
     def _check_tank_lists(self) -> None:
         """A thruster drawing on several tanks: the fuel accounting is not GMAT's (W210)."""
@@ -496,7 +508,8 @@ class _Checker:
                 return False
             return True
         if k == "epoch":
-            if isinstance(value, A.String) or self._literal_number(value) is not None:
+            if (isinstance(value, A.String) or self._literal_number(value) is not None
+                    or (spec.default == "FromParticipants" and self._bare_name(value) == "FromParticipants")):
                 return True
             self.bag.error("E104", f"{what} takes an epoch (a number or a quoted date)", value.span)
             return False

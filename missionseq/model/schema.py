@@ -422,12 +422,27 @@ TRACKING_FILE_SET = TypeSpec("TrackingFileSet", {
                   "SimTDRSServiceAccessList", "SimTDRSSmarId", "SimTDRSTrackerType", "SimTDRSNode4Frequency",
                   "SimTDRSNode4FrequencyBand", "SimDataType"),
 }, category="estimation", doc="The tracking strands (station, spacecraft, measurement types) an estimator uses.")
+#: what RunEstimator does with an estimate (BatchEstimator and ExtendedKalmanFilter)
+_ESTIMATE_OUTPUTS = {
+    "EstimationEpochFormat": _enum("FromParticipants", "FromParticipants", *EPOCH_FORMATS,
+                                   doc="format of EstimationEpoch (extension: an epoch format)"),
+    "EstimationEpoch": FieldSpec("epoch", "FromParticipants",
+                                 doc="FromParticipants: the spacecraft's epoch when the command runs; extension: "
+                                     "an epoch the estimate and covariance are mapped to with the STM (the "
+                                     "spacecraft moves there)"),
+    "ShowAllResiduals": _bool(False, doc="RunEstimator: writes <name>_residuals.png, residuals against their "
+                                         "sigma per station and type (GMAT's On shows a window)"),
+    "MonteCarloRuns": _int(0, lo=0, doc="extension, RunEstimator: OD Monte Carlo of this many simulated-data "
+                                        "runs (NEES against its 95 % chi-square bounds; 0: none)"),
+    "MonteCarloSeed": _int(1, lo=0, doc="extension: seed of the OD Monte Carlo"),
+    "MonteCarloMethod": _enum("Linearized", "Linearized", "Extended",
+                              doc="extension: Linearized (the filter linearised about the estimate, gains "
+                                  "once) or Extended (the full extended Kalman filter every run)"),
+}
 BATCH_ESTIMATOR = TypeSpec("BatchEstimator", {
     "Measurements": _list("TrackingFileSet", doc="required"),
     "Propagator": _ref("Propagator", doc="required: propagates the trajectory and its STM"),
-    "EstimationEpoch": _enum("FromParticipants", "FromParticipants",
-                             doc="the spacecraft's epoch when the command runs"),
-    "EstimationEpochFormat": _enum("FromParticipants", "FromParticipants"),
+    **_ESTIMATE_OUTPUTS,
     "EpochFormat": _enum("TAIModJulian", *EPOCH_FORMATS,
                          doc="extension (GMAT Simulator's field): format of InitialEpoch, FinalEpoch"),
     "InitialEpoch": FieldSpec("epoch", None, doc="extension: start of the tracking span, required"),
@@ -441,7 +456,7 @@ BATCH_ESTIMATOR = TypeSpec("BatchEstimator", {
     **_unmodelled("AbsoluteTol", "MaxConsecutiveDivergences",
                   "OLSEInitialRMSSigma", "OLSEMultiplicativeConstant", "OLSEAdditiveConstant", "OLSEUseRMSP",
                   "ILSEMaximumIterations", "ILSEMultiplicativeConstant", "InversionAlgorithm", "DataFile",
-                  "MatlabFile", "ShowAllResiduals", "ShowProgress", "ReportStyle", "FreezeIteration",
+                  "MatlabFile", "ShowProgress", "ReportStyle", "FreezeIteration",
                   "FreezeMeasurementEditing", "ResetBestRMSIfDiverging", "DataFilters", "StatisticsType",
                   "ConvergentStatusFile"),
 }, category="estimation", doc="Batch least squares; `RunCovarianceAnalysis` computes its formal covariance, "
@@ -468,11 +483,13 @@ EXTENDED_KALMAN_FILTER = TypeSpec("ExtendedKalmanFilter", {
     "Measurements": _list("TrackingFileSet", doc="required: the data files and strands to process"),
     "Propagator": _ref("Propagator", doc="required: propagates the estimate and its STM"),
     "ReportFile": _str("", doc="estimation report; default <name>.txt"),
+    **_ESTIMATE_OUTPUTS,
     **_unmodelled("AddPredictToMatlabFile", "DataFilters", "DelayRectifyTimeSpan", "InputWarmStartFile",
                   "MatlabFile", "MeasDeweightingCoefficient", "MeasDeweightingSigmaThreshold",
                   "OutputWarmStartFile", "PredictTimeSpan", "ReportStyle", "ScaledResidualThreshold",
-                  "ShowAllResiduals", "ShowProgress", "WarmStartEpoch", "WarmStartEpochFormat"),
-}, category="estimation", doc="Sequential estimator (`RunEstimator`); the estimate goes to the spacecraft's epoch.")
+                  "ShowProgress", "WarmStartEpoch", "WarmStartEpochFormat"),
+}, category="estimation", doc="Sequential estimator (`RunEstimator`); the estimate goes to the spacecraft's epoch "
+                               "or EstimationEpoch.")
 
 FORMATION = TypeSpec("Formation", {
     "Add": _list("Spacecraft", doc="the spacecraft a Propagate of the formation moves together"),

@@ -31,7 +31,8 @@ from missionseq.od.errors import ODError
 from missionseq.od.lighttime import C_KM_S
 from missionseq.od.tracking import Layout, Rows, evaluate, model, settled, wrap_residuals
 
-__all__ = ["Estimate", "batch_estimate", "ekf_estimate", "snc_process_noise", "map_estimate"]
+__all__ = ["Estimate", "batch_estimate", "ekf_estimate", "snc_process_noise", "map_estimate", "transmit_step",
+           "PREDICT_STEP"]
 
 #: ``x (6,) -> trajectory`` where a trajectory maps epochs (k,) to states (k, 6) and STMs Φ(t, t0) (k, 6, 6)
 TrajectoryFactory = Callable[[NDArray[np.float64]], Callable]
@@ -152,6 +153,29 @@ def _groups(rows: Rows) -> list[NDArray[np.int64]]:
     return out
 
 
+def transmit_step(layout: Layout, sub: Rows, step: Stepper, t: float, x: NDArray[np.float64],
+                  tau: float | None) -> tuple[float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                              NDArray[np.float64]]:
+    """One filter epoch: the rows ``sub`` of one link at one receive epoch, seen from the state ``x``
+    at ``t``. Returns the solved transmit epoch ``t̂`` (started from the receive epoch less ``tau``,
+    the link's last light time, or the geometric one), the state and ``Φ(t̂, t)`` there, the computed
+    values and ``∂z/∂x(t̂)``."""
+    t_r = float(sub.t[0])
+    if tau is not None:
+        t_hat = t_r - tau
+    else:
+        s_rv, _ = layout.links[int(sub.link[0])].station.inertial(np.array([t_r]))
+        t_hat = t_r - float(np.linalg.norm(x[:3] - s_rv[0, :3])) / C_KM_S
+    m = len(sub)
+    for _ in range(4):
+        xs, Phi = step(t, x, t_hat)
+        z, Hx, t2 = model(layout, sub, np.repeat(xs[None], m, 0), np.full(m, t_hat))
+        if settled(t2[:1], np.array([t_hat])):
+            return t_hat, xs, Phi, z, Hx
+        t_hat = float(t2[0])
+    raise ODError(f"the light-time solution did not settle at {t_r:.3f} s")
+
+
 def ekf_estimate(layout: Layout, rows: Rows, step: Stepper, x0: NDArray[np.float64], P0: NDArray[np.float64], *,
                  q: NDArray[np.float64] | None = None, map_epoch: float | None = None) -> Estimate:
     """Extended Kalman filter from ``x0`` with covariance ``P0`` (6x6 or full) at ``layout.t_ref``
@@ -185,20 +209,7 @@ def ekf_estimate(layout: Layout, rows: Rows, step: Stepper, x0: NDArray[np.float
         sub = rows.take(g)
         link = int(sub.link[0])
         t_r = float(sub.t[0])
-        st = layout.links[link].station
-        if link in tau_last:
-            t_hat = t_r - tau_last[link]
-        else:
-            s_rv, _ = st.inertial(np.array([t_r]))
-            t_hat = t_r - float(np.linalg.norm(x[:3] - s_rv[0, :3])) / C_KM_S
-        for _ in range(4):
-            xs, Phi = step(t, x, t_hat)
-            z, Hx, t2 = model(layout, sub, np.repeat(xs[None], len(g), 0), np.full(len(g), t_hat))
-            if settled(t2[:1], np.array([t_hat])):
-                break
-            t_hat = float(t2[0])
-        else:
-            raise ODError(f"the light-time solution did not settle at {t_r:.3f} s")
+        t_hat, xs, Phi, z, Hx = transmit_step(layout, sub, step, t, x, tau_last.get(link))
         Phi_full[:6, :6] = Phi
         P = Phi_full @ P @ Phi_full.T
         P[:6, :6] += snc_process_noise(t_hat - t, q)
@@ -228,14 +239,29 @@ def ekf_estimate(layout: Layout, rows: Rows, step: Stepper, x0: NDArray[np.float
     return est
 
 
-def map_estimate(est: Estimate, step: Stepper, epoch: float) -> Estimate:
+#: longest interval (s) one SNC term covers when a prediction adds process noise
+PREDICT_STEP = 600.0
+
+
+def map_estimate(est: Estimate, step: Stepper, epoch: float, q: NDArray[np.float64] | None = None) -> Estimate:
     """The estimate and its covariance carried to ``epoch`` along the estimated trajectory
-    (``Φ P Φᵀ``, extra parameters constant, no process noise)."""
-    x, Phi = step(est.epoch, est.params[:6], epoch)
+    (``Φ P Φᵀ``, extra parameters constant). With ``q`` (a filter's SNC spectral density) the
+    prediction adds its process noise, in intervals of at most :data:`PREDICT_STEP`; without it
+    none (a batch estimate, or a filter's estimate mapped back)."""
     n = len(est.params)
     F = np.eye(n)
-    F[:6, :6] = Phi
-    P = F @ est.covariance @ F.T
+    if q is None or not np.any(q):
+        marks = [est.epoch, float(epoch)]
+    else:
+        k = max(1, int(np.ceil(abs(epoch - est.epoch) / PREDICT_STEP)))
+        marks = list(np.linspace(est.epoch, float(epoch), k + 1))
+    x, P = est.params[:6].copy(), est.covariance.copy()
+    for ta, tb in zip(marks[:-1], marks[1:]):
+        x, Phi = step(ta, x, tb)
+        F[:6, :6] = Phi
+        P = F @ P @ F.T
+        if q is not None and np.any(q):
+            P[:6, :6] += snc_process_noise(tb - ta, q)
     out = Estimate(**{**est.__dict__})
     out.epoch = float(epoch)
     out.params = np.concatenate([x, est.params[6:]])

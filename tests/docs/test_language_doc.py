@@ -113,6 +113,7 @@ COMMAND_KEYWORDS = {
     A.IfBlock: ("If", "Else", "EndIf"), A.WhileBlock: ("While", "EndWhile"), A.ForBlock: ("For", "EndFor"),
     A.SolverBlock: ("Target", "EndTarget", "Optimize", "EndOptimize"), A.ScriptBlock: ("BeginScript", "EndScript"),
     A.AnalyzeBlock: ("Analyze", "EndAnalyze"), A.RunCovarianceAnalysis: ("RunCovarianceAnalysis",),
+    A.RunSimulator: ("RunSimulator",), A.RunEstimator: ("RunEstimator",),
 }
 
 

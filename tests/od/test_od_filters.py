@@ -24,6 +24,16 @@ def _station(name, site=None):
     return station_from_location(name, "Spherical", "Ellipsoid", site or SITES[name], RE, F, min_elevation_deg=10.0)
 
 
+def stepper(prop):
+    """``(t_a, x_a, t_b) -> (x_b, Φ(t_b, t_a))`` along ``prop``."""
+    def step(ta, xa, tb):
+        if tb == ta:
+            return xa.copy(), np.eye(6)
+        out = prop.start(ta, xa[None], stm=True).advance(tb, direction=1 if tb > ta else -1, record=False)
+        return out.states[0].copy(), out.stm[0].copy()
+    return step
+
+
 @pytest.fixture(scope="module")
 def setup():
     prop = Propagator(PropagatorSpec(IntegratorSpec("RungeKutta89", accuracy=1e-13), ForceModelSpec("Earth")))
@@ -34,12 +44,7 @@ def setup():
     def trajectory_of(x):
         return lambda times: stm_trajectory(prop, T0, x, times)
 
-    def step(ta, xa, tb):
-        if tb == ta:
-            return xa.copy(), np.eye(6)
-        out = prop.start(ta, xa[None], stm=True).advance(tb, direction=1 if tb > ta else -1, record=False)
-        return out.states[0].copy(), out.stm[0].copy()
-
+    step = stepper(prop)
     times = T0 + np.arange(0.0, 86400.0 + 1.0, 600.0)
     return layout, trajectory_of, step, times
 

@@ -1,0 +1,106 @@
+"""EstimationEpoch (the estimate and covariance mapped with the STM and written into the
+spacecraft), residual plots, and the OD Monte Carlo of RunEstimator, through scripts."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from missionseq.interp.run import run_checked
+from missionseq.lang.checker import check
+from missionseq.lang.diagnostics import RunError, ScriptError
+from missionseq.lang.parser import parse_text
+
+from tests.od.test_od_scripts import _line, _variant
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "missions" / "examples" / "od_simulate_estimate.mission"
+MAP = ("EstimationEpochFormat = UTCGregorian\n{e}.EstimationEpoch = '03 Jan 2025 00:00:00.000'")
+
+
+def test_a_covariance_mapped_to_an_epoch_is_the_one_estimated_there(tmp_path):
+    """No a priori, no process noise: the covariance of the same measurements estimated at t1 is the
+    one at t0 carried by Φ(t1, t0) (the information is the same; only its epoch differs)."""
+    mapped = _variant(add="BLS." + MAP.format(e="BLS"))
+    res = run_checked(check(parse_text(mapped, "od.mission")), tmp_path / "a", quiet=True)
+    e = res["estimation"][0]
+    assert e["epoch_utc"].startswith("2025-01-03T00:00:00") and e["mapped_from_utc"].startswith("2025-01-0")
+    direct = _variant({"Propagate Prop(Sat)": "Propagate Prop(Sat) {Sat.ElapsedDays = 2}"})
+    ref = run_checked(check(parse_text(direct, "od.mission")), tmp_path / "b", quiet=True)["estimation"][0]
+    P, Pr = np.array(e["covariance"]), np.array(ref["covariance"])
+    Li = np.linalg.inv(np.linalg.cholesky(Pr))
+    assert np.max(np.abs(Li @ (P - Pr) @ Li.T)) < 1e-5
+    assert np.allclose(e["sigma_position_km"], ref["sigma_position_km"], rtol=1e-5)
+
+
+def test_analyze_uses_the_mapped_covariance_without_warning(tmp_path):
+    analyze = "Create MonteCarlo MC\nMC.Samples = 3\nCreate Variable r\nBLS." + MAP.format(e="BLS")
+    mission = "Analyze MC (Sat) {Outputs = {r}}\n   r = Sat.RMAG\nEndAnalyze\n"
+    res = run_checked(check(parse_text(_variant(add=analyze, mission_add=mission), "od.mission")), tmp_path,
+                      quiet=True)
+    assert not any("W603" in w for w in res["warnings"]), res["warnings"]
+    assert res["analyses"][0]["input"]["cov"] == res["estimation"][0]["covariance"]
+
+
+def test_an_estimation_epoch_needs_its_format():
+    text = _variant(add="BLS.EstimationEpoch = '03 Jan 2025 00:00:00.000'")
+    with pytest.raises(ScriptError) as ei:
+        check(parse_text(text, "od.mission"))
+    d = ei.value.diagnostics[0]
+    assert d.code == "E105" and d.span.line == _line(text, "BLS.EstimationEpoch") and "EstimationEpochFormat" in d.message
+    text = _variant(add="BLS.EstimationEpochFormat = UTCGregorian\nBLS.EstimationEpoch = '32 Jan 2025 00:00:00.000'")
+    with pytest.raises(ScriptError) as ei:
+        check(parse_text(text, "od.mission"))
+    assert ei.value.diagnostics[0].code == "E105"
+    # GMAT's own spelling stays accepted
+    check(parse_text(_variant(add="BLS.EstimationEpochFormat = 'FromParticipants'\n"
+                                  "BLS.EstimationEpoch = 'FromParticipants'"), "od.mission"))
+
+
+@pytest.fixture(scope="module")
+def estimated(tmp_path_factory):
+    """The simulate-and-estimate example, both estimates mapped 30 h on, with residual plots and a
+    100-run Monte Carlo each."""
+    text = EXAMPLE.read_text()
+    extra = []
+    for est in ("bat", "ekf"):
+        extra += [f"{est}.EstimationEpochFormat = UTCGregorian", f"{est}.EstimationEpoch = '11 Jun 2010 06:00:00.000'",
+                  f"{est}.ShowAllResiduals = On", f"{est}.MonteCarloRuns = 100", f"{est}.MonteCarloSeed = 2"]
+    extra.append("bat.UseInitialCovariance = true")
+    text = text.replace("BeginMissionSequence;", "\n".join(extra) + "\nBeginMissionSequence;")
+    out = tmp_path_factory.mktemp("od_map")
+    return run_checked(check(parse_text(text, str(EXAMPLE))), out, quiet=True), out
+
+
+def test_batch_and_filter_mapped_to_one_epoch_agree_within_their_covariances(estimated):
+    res, _ = estimated
+    bat, ekf = (e for e in res["estimation"] if e.get("command") == "RunEstimator")
+    assert bat["epoch_utc"] == ekf["epoch_utc"] == "2010-06-11T06:00:00.000000"
+    d = np.array(ekf["state"]) - np.array(bat["state"])
+    P = np.array(bat["covariance"])
+    assert d @ np.linalg.solve(P, d) < 1.0
+    # the filter's prediction past its last data adds its (small) SNC noise: not below the batch's
+    assert np.all(np.array(ekf["sigma_position_km"]) >= 0.99 * np.array(bat["sigma_position_km"]))
+
+
+def test_monte_carlo_consistency_and_the_plots(estimated):
+    res, out = estimated
+    for e in (e for e in res["estimation"] if e.get("command") == "RunEstimator"):
+        c = e["consistency"]
+        assert c["runs"] == 100 and c["dimension"] == 6 and c["consistent"] and c["fraction_inside"] >= 0.95
+        lo, hi = c["nees_bounds"]
+        assert lo < c["nees_mean"] < hi
+        for png in (e["residual_plot"], c["plot"]):
+            assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    report = (out / "od_simulate_estimate.txt").read_text()
+    assert re.search(r"OD Monte Carlo \(linearised Kalman filter, 100 runs, seed 2\): NEES inside .* consistent", report)
+    assert "mapped with the STM" in report
+
+
+def test_monte_carlo_of_a_batch_without_a_priori_is_refused(tmp_path):
+    text = EXAMPLE.read_text().replace("BeginMissionSequence;", "bat.MonteCarloRuns = 10;\nBeginMissionSequence;")
+    with pytest.raises(RunError) as ei:
+        run_checked(check(parse_text(text, str(EXAMPLE))), tmp_path, quiet=True)
+    assert ei.value.code == "R701" and "UseInitialCovariance" in str(ei.value)
+    assert ei.value.span.line == _line(text, "bat.MonteCarloRuns")
