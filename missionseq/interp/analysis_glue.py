@@ -180,6 +180,7 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
 
     opt = next((o for o in s.options if o.name == "Covariance"), None)
     repair = None
+    strategy = None
     if opt is not None:
         e = opt.value
         source = e.dotted if isinstance(e, A.Name) else "Covariance option"
@@ -187,6 +188,7 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
                 and e.parts[0] in ex.world.spacecraft:
             P = ex.world.spacecraft[e.parts[0]].covariance
             repair_sc = e.parts[0]
+            strategy = ex.world.spacecraft[e.parts[0]].covariance_source
             _stale_covariance(ex, ex.world.spacecraft[e.parts[0]], opt.span, e.dotted)
         elif isinstance(e, A.Name) and len(e.parts) == 1 and e.dotted in ex.world.arrays:
             P = ex.world.arrays[e.dotted]
@@ -204,6 +206,7 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
         if P is None:
             raise RunError("R601", f"{sc_name} has no OrbitErrorCovariance; set it or give "
                                    "{Covariance = ...} on the Analyze block", s.span)
+        strategy = ex.world.spacecraft[sc_name].covariance_source
         _stale_covariance(ex, ex.world.spacecraft[sc_name], span, source)
     P = np.array(P, dtype=float)
     try:
@@ -229,7 +232,10 @@ def _input_covariance(ex, s: A.AnalyzeBlock, sc_name: str) -> tuple[np.ndarray, 
                   "matrix": P.tolist()}
         ex.ctx.warnings.append(f"{span}: warning[W601]: {source}: {exc}; {report}")
     P, axes = _local_axes_covariance(ex, s, sc_name, P)
-    return P, {"source": source, "repair": repair, **axes}
+    info = {"source": source, "repair": repair, **axes}
+    if strategy:
+        info["strategy"] = strategy  # the OD strategy (estimator Strategy) that wrote it
+    return P, info
 
 
 def _local_axes_covariance(ex, s: A.AnalyzeBlock, sc_name: str, P: np.ndarray) -> tuple[np.ndarray, dict]:

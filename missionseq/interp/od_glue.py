@@ -162,9 +162,12 @@ def run_covariance_analysis(ex, s: A.RunCovarianceAnalysis) -> None:
         sc.epoch = t_out = t_map
     sc.covariance = P[:6, :6].copy()
     sc.covariance_epoch = t_out
+    sc.covariance_source = str(v["Strategy"]) or None
     if ex.ctx.silent:
         return  # inside a solver's iterations: the converged pass records it
     entry = _entry(s, est, sc_name, t_out, times, geometry, obs, info, apriori, P)
+    if sc.covariance_source:
+        entry["strategy"] = sc.covariance_source
     if t_out != t0:
         entry["mapped_from_utc"] = _utc(t0)
     ex.ctx.estimation_results.append(entry)
@@ -560,9 +563,12 @@ def run_estimator(ex, s: A.RunEstimator) -> None:
     sc.epoch = t_out
     sc.covariance = result.state_covariance.copy()
     sc.covariance_epoch = t_out
+    sc.covariance_source = str(v["Strategy"]) or None
     if ex.ctx.silent:
         return
     entry = _estimate_entry(s, est, kind, sc_name, t_out, layout, result, files, q_info, P0 is not None)
+    if sc.covariance_source:
+        entry["strategy"] = sc.covariance_source
     if t_out != t0:
         entry["mapped_from_utc"] = _utc(t0 if kind == "BatchEstimator" else float(result.filter_epochs[-1]))
     if bool(v["ShowAllResiduals"]):

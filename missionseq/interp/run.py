@@ -94,7 +94,17 @@ def _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_war
         except (OSError, ValueError) as exc:  # an output that cannot be written is a run-time error
             if error is None:
                 status, error = "failed", RunError("R501", f"writing outputs failed: {exc}")
+    trade = None
+    if ctx.estimation_results:
+        from missionseq.interp.od_trade import od_strategies
+
+        try:
+            trade = od_strategies(ctx)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError, OSError) as exc:  # never lose the run
+            ctx.warnings.append(f"warning[W608]: the OD strategy table or plot failed: {exc}")
     results = _results(checked, ex, ctx, status, error, time.perf_counter() - t0)
+    if trade is not None:
+        results["od"] = {"strategies": trade}
     path = out_dir / "run.json"
     results["outputs"].append(path.as_posix())
     write_run_json(path, results)

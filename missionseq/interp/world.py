@@ -36,6 +36,8 @@ class SpacecraftState:
     covariance: np.ndarray | None = None
     #: epoch (TDB s) at which RunCovarianceAnalysis computed ``covariance`` (None: given by the script)
     covariance_epoch: float | None = None
+    #: the OD strategy (an estimator's ``Strategy``) that wrote ``covariance``
+    covariance_source: str | None = None
     #: finite burns currently firing on this spacecraft (names)
     active_burns: list[str] = field(default_factory=list)
     #: the format ``Sat.Epoch`` is read and set in (the resource's DateFormat; set in the mission)
@@ -74,7 +76,7 @@ def _copy_array(a, memo: dict):
 #: SpacecraftState attributes :meth:`SpacecraftState.__deepcopy__` copies itself (the rest are
 #: immutable: str, float, None).
 _COPIED = frozenset(("rv", "tanks", "thrusters", "active_burns", "covariance", "name", "epoch", "dry_mass", "cr",
-                     "cd", "srp_area", "drag_area", "covariance_epoch"))
+                     "cd", "srp_area", "drag_area", "covariance_epoch", "covariance_source"))
 
 
 @dataclass

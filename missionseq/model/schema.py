@@ -435,6 +435,8 @@ _ESTIMATE_OUTPUTS = {
     "MonteCarloRuns": _int(0, lo=0, doc="extension, RunEstimator: OD Monte Carlo of this many simulated-data "
                                         "runs (NEES against its 95 % chi-square bounds; 0: none)"),
     "MonteCarloSeed": _int(1, lo=0, doc="extension: seed of the OD Monte Carlo"),
+    "Strategy": _str("", doc="extension: the name of the OD strategy this estimate is; the Analyze block that "
+                             "samples its covariance gives its dV dispersion (run.json od.strategies)"),
     "MonteCarloMethod": _enum("Linearized", "Linearized", "Extended",
                               doc="extension: Linearized (the filter linearised about the estimate, gains "
                                   "once) or Extended (the full extended Kalman filter every run)"),

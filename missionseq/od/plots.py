@@ -109,14 +109,17 @@ def draw_budget(path: Path | str, names: Sequence[str], budgets: Sequence[float]
     fig, axes = _figure(1, 1, (8.0, 4.2))
     ax = axes[0, 0]
     x = np.arange(len(names))
-    ax.bar(x - 0.2 if parts else x, budgets, width=0.4 if parts else 0.6, color="tab:blue", label="99 % budget")
+    ax.bar(x - 0.2 if parts else x, budgets, width=0.4 if parts else 0.6, color="0.35",
+           label="99 % budget of Σ|δΔV|")
     if parts:
         w = 0.4 / max(1, len(parts))
         for k, (label, vals) in enumerate(parts.items()):
-            ax.bar(x + 0.0 + w * (k + 0.5), vals, width=w, label=f"{label} 1σ")
+            ax.bar(x + 0.0 + w * (k + 0.5), vals, width=w, color=f"C{k}", label=f"{label} |δΔV| 1σ")
     for xi, b in zip(x, budgets):
         ax.annotate(f"{b:.3g}", (xi - 0.2 if parts else xi, b), ha="center", va="bottom", fontsize=8)
-    ax.set_xticks(x, names, fontsize=8)
+    import textwrap
+
+    ax.set_xticks(x, [textwrap.fill(n, 18) for n in names], fontsize=8)
     ax.set_ylabel("ΔV, m/s")
     ax.set_yscale("log")
     ax.grid(True, axis="y", lw=0.3)
