@@ -30,7 +30,8 @@ def test_the_documented_keys_are_those_of_a_real_run(tmp_path):
     missionseq.load(script).run(out=tmp_path / "o")
     record = json.loads((tmp_path / "o" / "run.json").read_text())
     keys = _table_keys()
-    assert set(record) <= set(keys) and set(keys) - set(record) == {"error"}  # error: failed runs only
+    # error: failed runs only; od: runs whose estimators name a Strategy only
+    assert set(record) <= set(keys) and set(keys) - set(record) == {"error", "od"}
     assert list(record)[:len(RUN_KEYS)] == list(RUN_KEYS) == keys[:len(RUN_KEYS)]
     example = _example()
     assert list(example) == list(record)
