@@ -574,7 +574,7 @@ def run_estimator(ex, s: A.RunEstimator) -> None:
     if bool(v["ShowAllResiduals"]):
         _residual_plot(ex, est, layout, result, entry)
     if int(v["MonteCarloRuns"]) > 0:
-        entry["consistency"] = _monte_carlo(ex, s, est, kind, layout, rows, step, at_t0.state, P0, q)
+        entry["consistency"] = _monte_carlo(ex, s, est, kind, layout, rows, step, at_t0.state, P0, q, trajectory_of)
     ex.ctx.estimation_results.append(entry)
     text = _estimate_report(entry)
     _write_report(ex, est, text)
@@ -614,11 +614,11 @@ def _residual_plot(ex, est, layout, result, entry) -> None:
     entry["residual_plot"] = path.name
 
 
-def _monte_carlo(ex, s, est, kind, layout, rows, step, x_ref, P0, q) -> dict:
+def _monte_carlo(ex, s, est, kind, layout, rows, step, x_ref, P0, q, trajectory_of) -> dict:
     """The OD Monte Carlo of ``MonteCarloRuns`` simulated-data runs about the estimated trajectory
     (``x_ref`` at the spacecraft's epoch): its summary for run.json, and the plot."""
     from missionseq.od import ODError
-    from missionseq.od.consistency import ekf_monte_carlo, linear_filter_monte_carlo
+    from missionseq.od.consistency import batch_monte_carlo, ekf_monte_carlo, linear_filter_monte_carlo
     from missionseq.od.plots import draw_consistency
 
     v = ex.res.values[est]
@@ -629,7 +629,10 @@ def _monte_carlo(ex, s, est, kind, layout, rows, step, x_ref, P0, q) -> dict:
     runs, seed, method = int(v["MonteCarloRuns"]), int(v["MonteCarloSeed"]), str(v["MonteCarloMethod"])
     q = None if kind == "BatchEstimator" else q
     try:
-        if method == "Extended":
+        if method == "Extended" and kind == "BatchEstimator":
+            mc = batch_monte_carlo(layout, rows, lambda x: trajectory_of(x, layout.t_ref), step, x_ref, P0,
+                                   runs=runs, seed=seed)
+        elif method == "Extended":
             mc = ekf_monte_carlo(layout, rows, step, x_ref, P0, q=q, runs=runs, seed=seed)
         else:
             mc = linear_filter_monte_carlo(layout, rows, step, x_ref, P0, q=q, runs=runs, seed=seed)

@@ -439,7 +439,7 @@ _ESTIMATE_OUTPUTS = {
                              "samples its covariance gives its dV dispersion (run.json od.strategies)"),
     "MonteCarloMethod": _enum("Linearized", "Linearized", "Extended",
                               doc="extension: Linearized (the filter linearised about the estimate, gains "
-                                  "once) or Extended (the full extended Kalman filter every run)"),
+                                  "once) or Extended (the full estimator every run: EKF, or iterated batch)"),
 }
 BATCH_ESTIMATOR = TypeSpec("BatchEstimator", {
     "Measurements": _list("TrackingFileSet", doc="required"),

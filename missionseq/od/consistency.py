@@ -30,10 +30,12 @@ from numpy.typing import NDArray
 from scipy import stats
 
 from missionseq.od.errors import ODError
-from missionseq.od.estimators import (Stepper, _groups, ekf_estimate, snc_process_noise, transmit_step)
+from missionseq.od.estimators import (Stepper, TrajectoryFactory, _groups, batch_estimate, ekf_estimate,
+                                      map_estimate, snc_process_noise, transmit_step)
 from missionseq.od.tracking import Layout, Rows
 
-__all__ = ["Consistency", "nees_bounds", "linear_filter_monte_carlo", "ekf_monte_carlo", "reference_pass"]
+__all__ = ["Consistency", "nees_bounds", "linear_filter_monte_carlo", "ekf_monte_carlo", "batch_monte_carlo",
+           "reference_pass"]
 
 
 def nees_bounds(runs: int, dim: int, level: float = 0.95) -> tuple[float, float]:
@@ -197,6 +199,53 @@ def linear_filter_monte_carlo(layout: Layout, rows: Rows, step: Stepper, x_ref: 
                        errors, sig, layout.names(), level)
 
 
+def _ensemble(layout, rows, step, x_true, P0, seed, reference):
+    """The reference pass, the full a priori ``P̄``, the generator, ``∂z/∂p`` and ``P̄``'s factor."""
+    ref = reference if reference is not None else reference_pass(layout, rows, step, x_true)
+    P = _full_prior(layout, P0)
+    return ref, P, np.random.default_rng(seed), layout.extra_partials(rows), _chol(P)
+
+
+def _simulated(layout: Layout, rows: Rows, ref: Reference, B, L, rng) -> tuple[Rows, NDArray[np.float64]]:
+    """One run's draw: the deviation ``d ~ N(0, P̄)`` (state and extra parameters) and its data."""
+    d = L @ rng.standard_normal(L.shape[0])
+    data = Rows(rows.t, rows.link, rows.kind, ref.values + B @ d[6:] + rng.standard_normal(len(rows)) * rows.sigma,
+                rows.sigma, rows.line)
+    return data, d
+
+
+def batch_monte_carlo(layout: Layout, rows: Rows, trajectory_of: TrajectoryFactory, step: Stepper,
+                      x_true: NDArray[np.float64], P0: NDArray[np.float64], *, runs: int = 50, seed: int = 1,
+                      level: float = 0.95, reference: Reference | None = None,
+                      compare_ekf: bool = False) -> Consistency:
+    """``runs`` batch least-squares estimates (a priori ``P0`` and the extra parameters' σ) on data
+    simulated as in :func:`ekf_monte_carlo`; one epoch, ``layout.t_ref``. With ``compare_ekf`` each
+    run's data also go through the extended Kalman filter (no process noise), mapped back to
+    ``t_ref``: ``extra`` gets the largest and mean ``dᵀ P_batch⁻¹ d`` of the two estimates."""
+    ref, P, rng, B, L = _ensemble(layout, rows, step, x_true, P0, seed, reference)
+    n = P.shape[0]
+    errors = np.empty((runs, 1, n))
+    nees = np.empty(runs)
+    diffs = []
+    sig = None
+    truth0 = np.concatenate([np.asarray(x_true, float), np.zeros(n - 6)])
+    for i in range(runs):
+        data, d = _simulated(layout, rows, ref, B, L, rng)
+        x0 = np.asarray(x_true, float) + d[:6]
+        b = batch_estimate(layout, data, trajectory_of, x0, P0=P[:6, :6])
+        truth = truth0 + np.concatenate([np.zeros(6), d[6:]])
+        errors[i, 0] = b.params - truth
+        nees[i] = float(errors[i, 0] @ np.linalg.solve(b.covariance, errors[i, 0]))
+        sig = np.sqrt(np.diag(b.covariance))
+        if compare_ekf:
+            e = map_estimate(ekf_estimate(layout, data, step, x0, P), step, layout.t_ref)
+            dd = e.params - b.params
+            diffs.append(float(dd @ np.linalg.solve(b.covariance, dd)))
+    extra = {"ekf_vs_batch_max": max(diffs), "ekf_vs_batch_mean": float(np.mean(diffs))} if diffs else {}
+    return Consistency("batch least squares", runs, n, np.array([layout.t_ref]), np.array([nees.mean()]),
+                       nees_bounds(runs, n, level), errors, sig[None, :], layout.names(), level, extra=extra)
+
+
 def ekf_monte_carlo(layout: Layout, rows: Rows, step: Stepper, x_true: NDArray[np.float64], P0: NDArray[np.float64],
                     *, q: NDArray[np.float64] | None = None, runs: int = 50, seed: int = 1, level: float = 0.95,
                     reference: Reference | None = None) -> Consistency:
@@ -205,22 +254,16 @@ def ekf_monte_carlo(layout: Layout, rows: Rows, step: Stepper, x_true: NDArray[n
     run starts ``δx₀ ~ N(0, P0)`` off the truth, its true extra parameters drawn from their a priori
     σ. The truth at a run's filter epochs is the reference's, moved along its velocity by the
     (nanosecond-level) difference of the light-time solutions."""
-    ref = reference if reference is not None else reference_pass(layout, rows, step, x_true)
-    P = _full_prior(layout, P0)
+    ref, P, rng, B, L = _ensemble(layout, rows, step, x_true, P0, seed, reference)
     n = P.shape[0]
-    rng = np.random.default_rng(seed)
-    B = layout.extra_partials(rows)
-    L = _chol(P)
     K_ep = len(ref.groups)
     errors = np.empty((runs, K_ep, n))
     sig = np.empty((K_ep, n))
     nees_runs = np.empty((runs, K_ep))
     t_spread = 0.0
     for i in range(runs):
-        d = L @ rng.standard_normal(n)
+        data, d = _simulated(layout, rows, ref, B, L, rng)
         extra_true = d[6:]
-        data = Rows(rows.t, rows.link, rows.kind,
-                    ref.values + B @ extra_true + rng.standard_normal(len(rows)) * rows.sigma, rows.sigma, rows.line)
         e = ekf_estimate(layout, data, step, np.asarray(x_true, float) + d[:6], P, q=q)
         dt = e.filter_epochs - ref.epochs
         t_spread = max(t_spread, float(np.max(np.abs(dt))))

@@ -80,8 +80,8 @@ def draw_consistency(path: Path | str, mc, title: str, units: Sequence[str]) -> 
     for c in range(6):
         ax = fig.add_subplot(gs[c % 3, c // 3])
         scale = 1.0 if c < 3 else 1e6
-        for run in mc.errors[: min(mc.runs, 100), :, c]:
-            ax.plot(h, run * scale, color="0.6", lw=0.3)
+        for run in mc.errors[: min(mc.runs, 100), :, c]:  # one epoch (a batch): points
+            ax.plot(h, run * scale, color="0.6", lw=0.3, marker="." if h.size == 1 else None)
         ax.plot(h, 3 * mc.sigma[:, c] * scale, color="tab:red", lw=1.0, label="±3σ formal")
         ax.plot(h, -3 * mc.sigma[:, c] * scale, color="tab:red", lw=1.0)
         late = mc.sigma[mc.sigma.shape[0] // 10:, c] * scale  # the first passes' transient off the scale
@@ -92,7 +92,8 @@ def draw_consistency(path: Path | str, mc, title: str, units: Sequence[str]) -> 
         if c == 0:
             ax.legend(fontsize=7)
     ax = fig.add_subplot(gs[3, :])
-    ax.plot(h, mc.nees, color="tab:blue", lw=0.8, label=f"NEES ({mc.runs} runs, {mc.dim} parameters)")
+    ax.plot(h, mc.nees, color="tab:blue", lw=0.8, marker="o" if h.size == 1 else None,
+            label=f"NEES ({mc.runs} runs, {mc.dim} parameters)")
     for b in mc.bounds:
         ax.axhline(b, color="tab:red", lw=0.8, ls="--")
     ax.set_title(f"NEES inside its {100 * mc.level:g} % chi-square bounds at {100 * mc.fraction_inside:.1f} % of "

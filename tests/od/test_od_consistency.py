@@ -109,3 +109,18 @@ def test_extended_kalman_filter_over_50_simulated_data_sets(case):
     # same covariance recursion to the linearisation: the formal sigmas agree
     np.testing.assert_allclose(mc.sigma[-1], lin.sigma[-1], rtol=1e-2)
     assert mc.extra["largest_epoch_difference_s"] < 1e-4  # the truth shifted along its velocity by < 0.1 ms
+
+
+@pytest.mark.slow
+def test_batch_over_50_simulated_data_sets_and_agreement_with_the_filter(case):
+    """The iterated batch on 50 data sets: its NEES at the estimation epoch inside the 95 % bounds
+    of chi2(400)/50 (measured 8.15 in [6.93, 9.15]); the EKF on the same data, mapped back, agrees
+    with it within its covariance on every run (dᵀP⁻¹d: measured at most 0.32, mean 0.034)."""
+    from missionseq.od.consistency import batch_monte_carlo
+
+    layout, rows, step, ref = case
+    prop = Propagator(PropagatorSpec(IntegratorSpec("RungeKutta89", accuracy=1e-13), ForceModelSpec("Earth")))
+    mc = batch_monte_carlo(layout, rows, lambda x: (lambda t: stm_trajectory(prop, T0, x, t)), step, X_TRUE, P0,
+                           runs=50, seed=6, reference=ref, compare_ekf=True)
+    assert mc.consistent()
+    assert mc.extra["ekf_vs_batch_max"] < 1.0 and mc.extra["ekf_vs_batch_mean"] < 0.1

@@ -104,3 +104,23 @@ def test_monte_carlo_of_a_batch_without_a_priori_is_refused(tmp_path):
         run_checked(check(parse_text(text, str(EXAMPLE))), tmp_path, quiet=True)
     assert ei.value.code == "R701" and "UseInitialCovariance" in str(ei.value)
     assert ei.value.span.line == _line(text, "bat.MonteCarloRuns")
+
+
+@pytest.mark.slow
+def test_extended_monte_carlo_runs_the_real_estimators(tmp_path):
+    """MonteCarloMethod = Extended: the iterated batch on 20 simulated data sets (one epoch, its NEES
+    inside the 95 % bounds of chi2(120)/20) and the full EKF on 3. The a priori drawn from is
+    100 m / 10 cm/s (the example's 10 m/s sends some LEO draws into the Earth)."""
+    small = "[0.01 0 0 0 0 0; 0 0.01 0 0 0 0; 0 0 0.01 0 0 0; 0 0 0 1e-8 0 0; 0 0 0 0 1e-8 0; 0 0 0 0 0 1e-8]"
+    text = EXAMPLE.read_text().replace("BeginMissionSequence;", "\n".join([
+        f"EstSat.OrbitErrorCovariance = {small};", f"EstSat2.OrbitErrorCovariance = {small};",
+        "bat.UseInitialCovariance = true;", "bat.MonteCarloRuns = 20;", "bat.MonteCarloMethod = Extended;",
+        "ekf.MonteCarloRuns = 3;", "ekf.MonteCarloMethod = Extended;", "BeginMissionSequence;"]))
+    res = run_checked(check(parse_text(text, str(EXAMPLE))), tmp_path, quiet=True)
+    bat, ekf = (e["consistency"] for e in res["estimation"] if e.get("command") == "RunEstimator")
+    assert bat["method"] == "batch least squares" and bat["epochs"] == 1 and bat["runs"] == 20
+    lo, hi = bat["nees_bounds"]
+    assert (lo, hi) == pytest.approx((4.5786, 7.6106), abs=1e-3)  # chi2(120) 2.5 / 97.5 % over 20
+    assert bat["consistent"] and lo < bat["nees_mean"] < hi
+    assert ekf["method"] == "extended Kalman filter" and ekf["runs"] == 3 and ekf["epochs"] == 87
+    assert (tmp_path / "bat_consistency.png").is_file()
