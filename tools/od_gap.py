@@ -79,8 +79,8 @@ def script(model: str, stations, bias: str, step: float = 60.0, apriori: bool = 
 VARIANTS = [
     ("today: DSN, instantaneous, a bias per station, no a priori", dict(model="instantaneous", stations=DSN,
                                                                            bias="station")),
-    # Madrid never sees the spacecraft: its bias would have no information (RunEstimator refuses it)
-    ("+ light time (downlink)", dict(model="light time", stations=("Goldstone", "Canberra"), bias="station")),
+    # Madrid never sees the spacecraft: its bias is not estimated (W609), as in the first row
+    ("+ light time (downlink)", dict(model="light time", stations=DSN, bias="station")),
     ("+ one oscillator bias for all stations (no a priori)", dict(model="light time", stations=DSN, bias="oscillator")),
     ("+ oscillator bias a priori 1 m/s", dict(model="light time", stations=DSN, bias="oscillator 1 m/s")),
     ("bias known (none estimated)", dict(model="light time", stations=DSN, bias="none")),

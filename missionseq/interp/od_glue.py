@@ -525,6 +525,7 @@ def run_estimator(ex, s: A.RunEstimator) -> None:
         ex.ctx.warnings.append(f"{s.span}: warning[W604]: RunEstimator {est}: the data files hold no measurement of "
                                f"{sc_name}'s tracking configurations; no estimate, {sc_name} is unchanged")
         return
+    layout = _drop_unmeasured_biases(ex, s, est, layout, rows)
     t_map = _estimation_epoch(ex, est)
     t_lo, t_hi = min(t0, rows.t[0]), max(t0, rows.t[-1])
     if t_map is not None:
@@ -580,6 +581,28 @@ def run_estimator(ex, s: A.RunEstimator) -> None:
     _write_report(ex, est, text)
     if not ex.ctx.quiet:
         print(text, file=sys.stdout, flush=True)
+
+
+def _drop_unmeasured_biases(ex, s, est, layout, rows):
+    """A solved-for station bias of a station and type with no measurement in the data has no
+    information: it is not estimated (warning W609), as RunCovarianceAnalysis drops it."""
+    from dataclasses import replace
+
+    from missionseq.od.tracking import Layout
+
+    links, dropped = list(layout.links), []
+    for i, l in enumerate(links):
+        solve = list(l.solve_bias)
+        for j, k in enumerate(l.kinds):
+            if solve[j] and not np.any((rows.link == i) & (rows.kind == j)):
+                solve[j] = False
+                dropped.append(f"{l.station.name} {k}")
+        links[i] = replace(l, solve_bias=tuple(solve))
+    if not dropped:
+        return layout
+    ex.ctx.warnings.append(f"{s.span}: warning[W609]: RunEstimator {est}: no measurement of {', '.join(dropped)} in "
+                           "the data files: that bias is not estimated")
+    return Layout(tuple(links), layout.oscillator, layout.t_ref)
 
 
 def _estimation_epoch(ex, est: str) -> float | None:

@@ -124,3 +124,23 @@ def test_extended_monte_carlo_runs_the_real_estimators(tmp_path):
     assert bat["consistent"] and lo < bat["nees_mean"] < hi
     assert ekf["method"] == "extended Kalman filter" and ekf["runs"] == 3 and ekf["epochs"] == 87
     assert (tmp_path / "bat_consistency.png").is_file()
+
+
+def test_a_solved_bias_never_measured_is_dropped_with_a_warning(tmp_path):
+    """A station whose mask (89.9 deg) never lets it see the spacecraft: its solved bias has no
+    information; RunEstimator does not estimate it (W609) and the estimate goes on."""
+    text = EXAMPLE.read_text()
+    text = text.replace("Create GroundStation GDS CAN MAD;", "Create GroundStation GDS CAN MAD NEV;\nNEV.StateType = "
+                        "Spherical;\nNEV.Location1 = 36;\nNEV.Location2 = 244;\nNEV.Location3 = 1;\n"
+                        "NEV.MinimumElevationAngle = 89.9;\nNEV.Id = 'NEV';\nNEV.ErrorModels = {RangeModel, "
+                        "RangeRateModel};")
+    text = text.replace("RangeModel.NoiseSigma = 0.010;", "RangeModel.NoiseSigma = 0.010;\nRangeModel.SolveFors = {Bias};")
+    for fs, sat in (("simData", "SimSat"), ("estData", "EstSat")):
+        text = text.replace(f"{fs}.FileName", f"{fs}.AddTrackingConfig = {{{{NEV, {sat}, NEV}}, 'Range', "
+                                              f"'RangeRate'}};\n{fs}.FileName")
+    text = text.replace("RunEstimator 'filter' ekf;", "")
+    res = run_checked(check(parse_text(text, str(EXAMPLE))), tmp_path, quiet=True)
+    assert any("warning[W609]" in w and "NEV Range" in w for w in res["warnings"]), res["warnings"]
+    bat = next(e for e in res["estimation"] if e.get("command") == "RunEstimator")
+    names = [p["name"] for p in bat["estimated_parameters"]]
+    assert names == ["GDS Range bias", "CAN Range bias", "MAD Range bias"] and bat["converged"]
