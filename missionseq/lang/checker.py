@@ -24,7 +24,7 @@ E113    not settable (assignment or ``Vary`` target)
 E114    command the engine cannot execute
 E115    stopping condition problem (no value; spacecraft not propagated)
 E116    bad ``Create Array`` dimensions / index
-E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis`` (no measurements, propagator, span, error model or noise)
+E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis``, ``RunSimulator`` or ``RunEstimator`` (no measurements, propagator, span, data file, error model or noise)
 E118    a value that needs physics missionseq does not model (drag, tides, relativity, user forces, blow-down)
 W201    unknown resource type (accepted, ignored)
 W202    GUI-only field (ignored)
@@ -204,11 +204,23 @@ class _Checker:
                     continue
                 value = last[f][0]
                 literal = value.value if isinstance(value, A.String) else self._literal_number(value)
-                if literal is None or not isinstance(fmt, str):
+                if literal is None:
+                    literal = self._bare_name(value)
+                f_fmt = fmt
+                if f + "Format" in spec.fields:  # EstimationEpoch: its own EstimationEpochFormat
+                    f_fmt = (self._bare_name(last[f + "Format"][0]) if f + "Format" in last
+                             else spec.fields[f + "Format"].default)
+                    if literal == "FromParticipants":
+                        continue
+                    if f_fmt == "FromParticipants":
+                        self.bag.error("E105", f"{name}.{f} = {literal!r} needs {name}.{f}Format set to the format "
+                                               "of that epoch (it is FromParticipants)", value.span)
+                        continue
+                if literal is None or not isinstance(f_fmt, str):
                     continue
-                problem = epoch_problem(literal, fmt)
+                problem = epoch_problem(literal, f_fmt)
                 if problem is not None:
-                    self.bag.error("E105", f"{name}.{f} ({fmt}): {problem}", value.span)
+                    self.bag.error("E105", f"{name}.{f} ({f_fmt}): {problem}", value.span)
 
     def _check_tank_lists(self) -> None:
         """A thruster drawing on several tanks: the fuel accounting is not GMAT's (W210)."""
@@ -498,7 +510,8 @@ class _Checker:
                 return False
             return True
         if k == "epoch":
-            if isinstance(value, A.String) or self._literal_number(value) is not None:
+            if (isinstance(value, A.String) or self._literal_number(value) is not None
+                    or (spec.default == "FromParticipants" and self._bare_name(value) == "FromParticipants")):
                 return True
             self.bag.error("E104", f"{what} takes an epoch (a number or a quoted date)", value.span)
             return False
@@ -677,6 +690,10 @@ class _Checker:
                 pass
             case A.RunCovarianceAnalysis():
                 estimation_check.check_estimator(self, s, self._checked_estimators)
+            case A.RunSimulator():
+                estimation_check.check_simulator(self, s, self._checked_estimators)
+            case A.RunEstimator():
+                estimation_check.check_run_estimator(self, s, self._checked_estimators)
             case A.OtherCommand() if s.keyword == "Global":
                 pass  # names the objects GMAT functions may use (missionseq.lang.functions); nothing to run
             case A.OtherCommand() if s.keyword == "CallFunction" and _SET_SEED.match(s.text):
@@ -688,12 +705,6 @@ class _Checker:
             case A.OtherCommand():
                 if s.keyword in PLOT_ONLY_COMMANDS:
                     self.bag.warn("W203", f"plot-only command '{s.keyword}' is ignored", s.span)
-                elif s.keyword in ("RunEstimator", "RunSimulator"):
-                    self.bag.error("E114", f"missionseq cannot execute the command '{s.keyword}' (it processes or "
-                                           "writes tracking data files)", s.span,
-                                   "RunCovarianceAnalysis <BatchEstimator> computes the formal covariance of "
-                                   "simulated tracking (set the estimator's InitialEpoch, FinalEpoch, "
-                                   "MeasurementTimeStep)")
                 else:
                     self.bag.error("E114", f"missionseq cannot execute the command '{s.keyword}'", s.span,
                                    did_you_mean(s.keyword, _COMMAND_NAMES))
@@ -1125,7 +1136,8 @@ _SET_SEED = re.compile(r"\s*SetSeed\s*\(\s*(\d+(?:\.0*)?)\s*\)\s*;?\s*$")
 
 _COMMAND_NAMES = ("Propagate", "Maneuver", "BeginFiniteBurn", "EndFiniteBurn", "Target", "Optimize", "Vary",
                   "Achieve", "Minimize", "NonlinearConstraint", "Report", "Toggle", "Stop", "If", "While", "For",
-                  "BeginScript", "Analyze", "RunCovarianceAnalysis") + PLOT_ONLY_COMMANDS
+                  "BeginScript", "Analyze", "RunCovarianceAnalysis", "RunSimulator",
+                  "RunEstimator") + PLOT_ONLY_COMMANDS
 
 
 def check(script: A.Script) -> CheckedScript:

@@ -1,0 +1,146 @@
+"""EstimationEpoch (the estimate and covariance mapped with the STM and written into the
+spacecraft), residual plots, and the OD Monte Carlo of RunEstimator, through scripts."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from missionseq.interp.run import run_checked
+from missionseq.lang.checker import check
+from missionseq.lang.diagnostics import RunError, ScriptError
+from missionseq.lang.parser import parse_text
+
+from tests.od.test_od_scripts import _line, _variant
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "missions" / "examples" / "od_simulate_estimate.mission"
+MAP = ("EstimationEpochFormat = UTCGregorian\n{e}.EstimationEpoch = '03 Jan 2025 00:00:00.000'")
+
+
+def test_a_covariance_mapped_to_an_epoch_is_the_one_estimated_there(tmp_path):
+    """No a priori, no process noise: the covariance of the same measurements estimated at t1 is the
+    one at t0 carried by Φ(t1, t0) (the information is the same; only its epoch differs)."""
+    mapped = _variant(add="BLS." + MAP.format(e="BLS"))
+    res = run_checked(check(parse_text(mapped, "od.mission")), tmp_path / "a", quiet=True)
+    e = res["estimation"][0]
+    assert e["epoch_utc"].startswith("2025-01-03T00:00:00") and e["mapped_from_utc"].startswith("2025-01-0")
+    direct = _variant({"Propagate Prop(Sat)": "Propagate Prop(Sat) {Sat.ElapsedDays = 2}"})
+    ref = run_checked(check(parse_text(direct, "od.mission")), tmp_path / "b", quiet=True)["estimation"][0]
+    P, Pr = np.array(e["covariance"]), np.array(ref["covariance"])
+    Li = np.linalg.inv(np.linalg.cholesky(Pr))
+    assert np.max(np.abs(Li @ (P - Pr) @ Li.T)) < 1e-5
+    assert np.allclose(e["sigma_position_km"], ref["sigma_position_km"], rtol=1e-5)
+
+
+def test_analyze_uses_the_mapped_covariance_without_warning(tmp_path):
+    analyze = "Create MonteCarlo MC\nMC.Samples = 3\nCreate Variable r\nBLS." + MAP.format(e="BLS")
+    mission = "Analyze MC (Sat) {Outputs = {r}}\n   r = Sat.RMAG\nEndAnalyze\n"
+    res = run_checked(check(parse_text(_variant(add=analyze, mission_add=mission), "od.mission")), tmp_path,
+                      quiet=True)
+    assert not any("W603" in w for w in res["warnings"]), res["warnings"]
+    assert res["analyses"][0]["input"]["cov"] == res["estimation"][0]["covariance"]
+
+
+def test_an_estimation_epoch_needs_its_format():
+    text = _variant(add="BLS.EstimationEpoch = '03 Jan 2025 00:00:00.000'")
+    with pytest.raises(ScriptError) as ei:
+        check(parse_text(text, "od.mission"))
+    d = ei.value.diagnostics[0]
+    assert d.code == "E105" and d.span.line == _line(text, "BLS.EstimationEpoch") and "EstimationEpochFormat" in d.message
+    text = _variant(add="BLS.EstimationEpochFormat = UTCGregorian\nBLS.EstimationEpoch = '32 Jan 2025 00:00:00.000'")
+    with pytest.raises(ScriptError) as ei:
+        check(parse_text(text, "od.mission"))
+    assert ei.value.diagnostics[0].code == "E105"
+    # GMAT's own spelling stays accepted
+    check(parse_text(_variant(add="BLS.EstimationEpochFormat = 'FromParticipants'\n"
+                                  "BLS.EstimationEpoch = 'FromParticipants'"), "od.mission"))
+
+
+@pytest.fixture(scope="module")
+def estimated(tmp_path_factory):
+    """The simulate-and-estimate example, both estimates mapped 30 h on, with residual plots and a
+    100-run Monte Carlo each."""
+    text = EXAMPLE.read_text()
+    extra = []
+    for est in ("bat", "ekf"):
+        extra += [f"{est}.EstimationEpochFormat = UTCGregorian", f"{est}.EstimationEpoch = '11 Jun 2010 06:00:00.000'",
+                  f"{est}.ShowAllResiduals = On", f"{est}.MonteCarloRuns = 100", f"{est}.MonteCarloSeed = 2"]
+    extra.append("bat.UseInitialCovariance = true")
+    text = text.replace("BeginMissionSequence;", "\n".join(extra) + "\nBeginMissionSequence;")
+    out = tmp_path_factory.mktemp("od_map")
+    return run_checked(check(parse_text(text, str(EXAMPLE))), out, quiet=True), out
+
+
+def test_batch_and_filter_mapped_to_one_epoch_agree_within_their_covariances(estimated):
+    res, _ = estimated
+    bat, ekf = (e for e in res["estimation"] if e.get("command") == "RunEstimator")
+    assert bat["epoch_utc"] == ekf["epoch_utc"] == "2010-06-11T06:00:00.000000"
+    d = np.array(ekf["state"]) - np.array(bat["state"])
+    P = np.array(bat["covariance"])
+    assert d @ np.linalg.solve(P, d) < 1.0
+    # the filter's prediction past its last data adds its (small) SNC noise: not below the batch's
+    assert np.all(np.array(ekf["sigma_position_km"]) >= 0.99 * np.array(bat["sigma_position_km"]))
+
+
+def test_monte_carlo_consistency_and_the_plots(estimated):
+    res, out = estimated
+    for e in (e for e in res["estimation"] if e.get("command") == "RunEstimator"):
+        c = e["consistency"]
+        assert c["runs"] == 100 and c["dimension"] == 6 and c["consistent"] and c["fraction_inside"] >= 0.95
+        lo, hi = c["nees_bounds"]
+        assert lo < c["nees_mean"] < hi
+        for png in (e["residual_plot"], c["plot"]):
+            assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    report = (out / "od_simulate_estimate.txt").read_text()
+    assert re.search(r"OD Monte Carlo \(linearised Kalman filter, 100 runs, seed 2\): NEES inside .* consistent", report)
+    assert "mapped with the STM" in report
+
+
+def test_monte_carlo_of_a_batch_without_a_priori_is_refused(tmp_path):
+    text = EXAMPLE.read_text().replace("BeginMissionSequence;", "bat.MonteCarloRuns = 10;\nBeginMissionSequence;")
+    with pytest.raises(RunError) as ei:
+        run_checked(check(parse_text(text, str(EXAMPLE))), tmp_path, quiet=True)
+    assert ei.value.code == "R701" and "UseInitialCovariance" in str(ei.value)
+    assert ei.value.span.line == _line(text, "bat.MonteCarloRuns")
+
+
+@pytest.mark.slow
+def test_extended_monte_carlo_runs_the_real_estimators(tmp_path):
+    """MonteCarloMethod = Extended: the iterated batch on 20 simulated data sets (one epoch, its NEES
+    inside the 95 % bounds of chi2(120)/20) and the full EKF on 3. The a priori drawn from is
+    100 m / 10 cm/s (the example's 10 m/s sends some LEO draws into the Earth)."""
+    small = "[0.01 0 0 0 0 0; 0 0.01 0 0 0 0; 0 0 0.01 0 0 0; 0 0 0 1e-8 0 0; 0 0 0 0 1e-8 0; 0 0 0 0 0 1e-8]"
+    text = EXAMPLE.read_text().replace("BeginMissionSequence;", "\n".join([
+        f"EstSat.OrbitErrorCovariance = {small};", f"EstSat2.OrbitErrorCovariance = {small};",
+        "bat.UseInitialCovariance = true;", "bat.MonteCarloRuns = 20;", "bat.MonteCarloMethod = Extended;",
+        "ekf.MonteCarloRuns = 3;", "ekf.MonteCarloMethod = Extended;", "BeginMissionSequence;"]))
+    res = run_checked(check(parse_text(text, str(EXAMPLE))), tmp_path, quiet=True)
+    bat, ekf = (e["consistency"] for e in res["estimation"] if e.get("command") == "RunEstimator")
+    assert bat["method"] == "batch least squares" and bat["epochs"] == 1 and bat["runs"] == 20
+    lo, hi = bat["nees_bounds"]
+    assert (lo, hi) == pytest.approx((4.5786, 7.6106), abs=1e-3)  # chi2(120) 2.5 / 97.5 % over 20
+    assert bat["consistent"] and lo < bat["nees_mean"] < hi
+    assert ekf["method"] == "extended Kalman filter" and ekf["runs"] == 3 and ekf["epochs"] == 87
+    assert (tmp_path / "bat_consistency.png").is_file()
+
+
+def test_a_solved_bias_never_measured_is_dropped_with_a_warning(tmp_path):
+    """A station whose mask (89.9 deg) never lets it see the spacecraft: its solved bias has no
+    information; RunEstimator does not estimate it (W609) and the estimate goes on."""
+    text = EXAMPLE.read_text()
+    text = text.replace("Create GroundStation GDS CAN MAD;", "Create GroundStation GDS CAN MAD NEV;\nNEV.StateType = "
+                        "Spherical;\nNEV.Location1 = 36;\nNEV.Location2 = 244;\nNEV.Location3 = 1;\n"
+                        "NEV.MinimumElevationAngle = 89.9;\nNEV.Id = 'NEV';\nNEV.ErrorModels = {RangeModel, "
+                        "RangeRateModel};")
+    text = text.replace("RangeModel.NoiseSigma = 0.010;", "RangeModel.NoiseSigma = 0.010;\nRangeModel.SolveFors = {Bias};")
+    for fs, sat in (("simData", "SimSat"), ("estData", "EstSat")):
+        text = text.replace(f"{fs}.FileName", f"{fs}.AddTrackingConfig = {{{{NEV, {sat}, NEV}}, 'Range', "
+                                              f"'RangeRate'}};\n{fs}.FileName")
+    text = text.replace("RunEstimator 'filter' ekf;", "")
+    res = run_checked(check(parse_text(text, str(EXAMPLE))), tmp_path, quiet=True)
+    assert any("warning[W609]" in w and "NEV Range" in w for w in res["warnings"]), res["warnings"]
+    bat = next(e for e in res["estimation"] if e.get("command") == "RunEstimator")
+    names = [p["name"] for p in bat["estimated_parameters"]]
+    assert names == ["GDS Range bias", "CAN Range bias", "MAD Range bias"] and bat["converged"]
