@@ -316,8 +316,11 @@ def _csr(rows: list, masks: list, n: int):
     return csr_matrix((R[i, j], (i, j)), shape=(m, n))
 
 
-def analytic_for(ex, s: A.SolverBlock, method: str, run_pass, specs=None) -> tuple[AnalyticDerivatives | None, str]:
-    """The analytic derivatives of ``s`` when ``method`` is ``"Analytic"`` and the body fits.
+def analytic_for(ex, s: A.SolverBlock, method: str, run_pass, specs=None,
+                 varies=None) -> tuple[AnalyticDerivatives | None, str]:
+    """The analytic derivatives of ``s`` when ``method`` is ``"Analytic"`` and the body fits;
+    ``varies`` are the glue's Vary slots (one per execution of a Vary in a loop), by default the
+    Vary commands.
 
     Returns ``(derivatives or None, finite-difference method)``. A body that does not fit falls
     back to ``ForwardDifference`` with warning W403 (once, outside nested solver passes).
@@ -331,6 +334,8 @@ def analytic_for(ex, s: A.SolverBlock, method: str, run_pass, specs=None) -> tup
             ex.ctx.warnings.append(f"{s.span}: warning[W403]: {s.kind} {s.label or s.solver}: DerivativeMethod = "
                                    f"Analytic, but {exc}; finite differences (ForwardDifference) are used")
         return None, "ForwardDifference"
+    if varies is not None:
+        plan = Plan(plan.solver, list(varies))
     return AnalyticDerivatives(ex, s, plan, run_pass, specs), "ForwardDifference"
 
 

@@ -28,11 +28,33 @@ class SolverPass:
     """What one pass of a solver body reads and reports (set by the solver glue)."""
 
     solver: str
-    values: dict[object, float]  # Vary node -> value to use in this pass
-    achieved: dict[object, float] = field(default_factory=dict)  # Achieve node -> achieved value
-    desired: dict[object, float] = field(default_factory=dict)  # Achieve node -> goal value, read there
+    values: dict[object, float]  # Vary slot -> value to use in this pass
+    achieved: dict[object, float] = field(default_factory=dict)  # Achieve slot -> achieved value
+    desired: dict[object, float] = field(default_factory=dict)  # Achieve slot -> goal value, read there
     objective: float | None = None
-    constraints: dict[object, float] = field(default_factory=dict)  # NonlinearConstraint node -> lhs - rhs
+    constraints: dict[object, float] = field(default_factory=dict)  # NonlinearConstraint slot -> lhs - rhs
+    #: executions so far in this pass of each Vary/Achieve/NonlinearConstraint node
+    counts: dict[object, int] = field(default_factory=dict)
+    #: the discovery pass (a body with solver commands in loops): the Vary slots met, in order,
+    #: with their initial value and the command (missionseq.interp.solver_glue)
+    discovered: list | None = None
+
+    def peek(self, c) -> object:
+        """The slot the next execution of ``c`` fills: ``c`` itself the first time in a pass,
+        ``(c, k)`` for its k-th repeat (a Vary or a goal inside a For/While loop)."""
+        k = self.counts.get(c, 0)
+        return c if k == 0 else (c, k)
+
+    def slot(self, c) -> object:
+        """:meth:`peek`, and count this execution."""
+        key = self.peek(c)
+        self.counts[c] = self.counts.get(c, 0) + 1
+        return key
+
+    def last(self, c) -> object:
+        """The slot the latest execution of ``c`` filled."""
+        k = self.counts.get(c, 1) - 1
+        return c if k == 0 else (c, k)
 
 
 @dataclass
@@ -205,16 +227,31 @@ class Executor:
 
     def _vary(self, s: A.Vary) -> None:
         p = self._current_pass(s.solver)
-        if p is not None and s in p.values:
-            self.compiler.assign_target(s.target, p.values[s], self.world)
-        elif s.initial is not None:
+        key = p.slot(s) if p is not None else s
+        if p is not None and key in p.values:
+            self.compiler.assign_target(s.target, p.values[key], self.world)
+            return
+        if p is not None and p.discovered is None and key is not s:
+            raise RunError("R405", "this Vary ran more often in a solver pass than in the block's first pass "
+                           "(a loop around it changed its count)", s.span)
+        if s.initial is not None:
             self.compiler.assign_target(s.target, self.scalar(s.initial, "Vary's initial value"), self.world)
+        if p is not None and p.discovered is not None:
+            options = {o.name: self.scalar(o.value, o.name) for o in s.options}
+            p.discovered.append((key, float(self.value(s.target)), self.target_label(s.target), options))
+
+    def target_label(self, e) -> str:
+        """A Vary target's name with its Array indices evaluated (``Node(3, 2)``)."""
+        if isinstance(e, A.Call) and self.checked.calls.get(e) == "array":
+            return f"{e.func.dotted}({', '.join(format(self.scalar(a, 'index'), 'g') for a in e.args)})"
+        return _label(e)
 
     def _achieve(self, s: A.Achieve) -> None:
         p = self._current_pass(s.solver)
         if p is not None:
-            p.achieved[s] = self.scalar(s.goal, "Achieve's goal")
-            p.desired[s] = self.scalar(s.value, "Achieve's value")
+            key = p.slot(s)
+            p.achieved[key] = self.scalar(s.goal, "Achieve's goal")
+            p.desired[key] = self.scalar(s.value, "Achieve's value")
 
     def _minimize(self, s: A.Minimize) -> None:
         p = self._current_pass(s.solver)
@@ -224,7 +261,7 @@ class Executor:
     def _constraint(self, s: A.NonlinearConstraint) -> None:
         p = self._current_pass(s.solver)
         if p is not None:
-            p.constraints[s] = self.scalar(s.lhs, "the constraint") - self.scalar(s.rhs, "the constraint")
+            p.constraints[p.slot(s)] = self.scalar(s.lhs, "the constraint") - self.scalar(s.rhs, "the constraint")
 
     def _report(self, s: A.Report) -> None:
         if self.ctx.silent or not self.world.subscribers_on.get(s.file, True):

@@ -73,24 +73,75 @@ def _memory(ex) -> dict:
     return ex.ctx.__dict__.setdefault("_saved_solutions", {})
 
 
-def _specs(ex, s: A.SolverBlock, varies: list, start_from_memory: bool) -> list:
+def _node(key):
+    """The command of a Vary/goal slot (``c`` or ``(c, k)``, :meth:`SolverPass.peek`)."""
+    return key[0] if isinstance(key, tuple) else key
+
+
+def _memory_key(s: A.SolverBlock, key) -> tuple:
+    return (s.span, key.span) if not isinstance(key, tuple) else (s.span, key[0].span, key[1])
+
+
+def _spec(name: str, x0: float, options: dict):
     from missionseq.solvers import VarySpec
 
+    opts = {k: float(options.get(k, d)) for k, d in VARY_DEFAULTS.items()}
+    return VarySpec(name=name, x0=x0, perturbation=opts["Perturbation"], lower=opts["Lower"],
+                    upper=opts["Upper"], max_step=opts["MaxStep"], additive_scale=opts["AdditiveScaleFactor"],
+                    multiplicative_scale=opts["MultiplicativeScaleFactor"])
+
+
+def _specs(ex, s: A.SolverBlock, varies: list, start_from_memory: bool) -> list:
     memory = _memory(ex)
     specs = []
     for v in varies:
-        if start_from_memory and (s.span, v.span) in memory:
-            x0 = memory[(s.span, v.span)]
+        if start_from_memory and _memory_key(s, v) in memory:
+            x0 = memory[_memory_key(s, v)]
         elif v.initial is not None:
             x0 = ex.scalar(v.initial, "Vary's initial value")
         else:
             x0 = float(ex.value(v.target))
-        opts = {k: float(_option(ex, v.options, k, d)) for k, d in VARY_DEFAULTS.items()}
-        specs.append(VarySpec(name=_label(v.target), x0=x0, perturbation=opts["Perturbation"], lower=opts["Lower"],
-                              upper=opts["Upper"], max_step=opts["MaxStep"],
-                              additive_scale=opts["AdditiveScaleFactor"],
-                              multiplicative_scale=opts["MultiplicativeScaleFactor"]))
+        specs.append(_spec(_label(v.target), x0, {k: _option(ex, v.options, k, d) for k, d in VARY_DEFAULTS.items()}))
     return specs
+
+
+def _in_loop(body, solver: str, inside: bool = False) -> bool:
+    """Whether a Vary, Achieve or NonlinearConstraint of ``solver`` stands inside a For/While loop."""
+    for c in body:
+        if inside and isinstance(c, (A.Vary, A.Achieve, A.NonlinearConstraint)) and c.solver == solver:
+            return True
+        if isinstance(c, A.IfBlock):
+            if _in_loop(c.body, solver, inside) or _in_loop(c.orelse, solver, inside):
+                return True
+        elif isinstance(c, (A.WhileBlock, A.ForBlock, A.ScriptBlock)):
+            if _in_loop(c.body, solver, inside or not isinstance(c, A.ScriptBlock)):
+                return True
+    return False
+
+
+def _discover(ex, s: A.SolverBlock, start, start_from_memory: bool):
+    """A body whose solver commands stand in loops has one Vary value / goal per execution: one
+    pass with the initial guesses (as GMAT's Vary sets them where it stands) finds the slots in
+    order, each Vary's guess and options evaluated where it ran. Returns (vary slots, specs,
+    achieve slots, constraint slots)."""
+    ex.world.restore(start)
+    p = SolverPass(s.solver, {}, discovered=[])
+    ex.ctx.passes.append(p)
+    was = ex.ctx.silent
+    ex.ctx.silent = True
+    try:
+        ex.run(s.body)
+    finally:
+        ex.ctx.silent = was
+        ex.ctx.passes.pop()
+    memory = _memory(ex)
+    keys, specs = [], []
+    for key, x0, name, options in p.discovered:
+        if start_from_memory and _memory_key(s, key) in memory:
+            x0 = memory[_memory_key(s, key)]
+        keys.append(key)
+        specs.append(_spec(name, x0, options))
+    return keys, specs, list(p.achieved), list(p.constraints)
 
 
 def _check_specs(specs: list, varies: list) -> None:
@@ -102,13 +153,13 @@ def _check_specs(specs: list, varies: list) -> None:
         try:
             scale_variables([sp])
         except SolverError as exc:
-            raise RunError("R405", f"Vary: {exc.message}", v.span) from exc
+            raise RunError("R405", f"Vary: {exc.message}", _node(v).span) from exc
     seen: dict[str, object] = {}
     for sp, v in zip(specs, varies):
         if sp.name in seen:
             raise RunError("R405", f"{sp.name} is varied twice by the same solver (first at {seen[sp.name]})",
-                           v.span)
-        seen[sp.name] = v.span
+                           _node(v).span)
+        seen[sp.name] = _node(v).span
 
 
 def run_solver_block(ex, s: A.SolverBlock) -> None:
@@ -118,10 +169,14 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     world = ex.world
     solve_mode = _block_option(s, "SolveMode", "Solve")
     exit_mode = _block_option(s, "ExitMode", "DiscardAndContinue")
-    varies = [v for v in _collect(s.body, (A.Vary,)) if v.solver == s.solver]
     memory = _memory(ex)
     start = world.snapshot()
-    specs = _specs(ex, s, varies, exit_mode == "SaveAndContinue")
+    if _in_loop(s.body, s.solver):  # one Vary value / goal per execution
+        varies, specs, achieves, constraints = _discover(ex, s, start, exit_mode == "SaveAndContinue")
+    else:
+        varies = [v for v in _collect(s.body, (A.Vary,)) if v.solver == s.solver]
+        specs = _specs(ex, s, varies, exit_mode == "SaveAndContinue")
+        achieves, constraints = _achieves(s), _constraints(s)
     _check_specs(specs, varies)
     x0 = np.array([sp.x0 for sp in specs])
 
@@ -146,7 +201,7 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
             "exit_mode": exit_mode}
     if solve_mode in ("RunInitialGuess", "RunCorrected"):
         final = run_pass(x0, silent=False)
-        goals = _target_goals(ex, s) if s.kind == "Target" else _optimize_goals(ex, s)
+        goals = _target_goals(ex, achieves) if s.kind == "Target" else _optimize_goals(ex, constraints)
         entry = {**base, "algorithm": solve_mode, "converged": None, "status": "not_solved",
                  "message": f"SolveMode = {solve_mode}: the body ran once, without solving",
                  "iterations": 0, "function_evaluations": 1,
@@ -158,15 +213,15 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         return
     try:
         if s.kind == "Target":
-            result, goals, analytic = _target(ex, s, specs, run_pass)
+            result, goals, analytic = _target(ex, s, specs, run_pass, varies, achieves)
         else:
-            result, goals, analytic = _optimize(ex, s, specs, run_pass)
+            result, goals, analytic = _optimize(ex, s, specs, run_pass, varies, constraints)
     except SolverError as exc:
         raise RunError("R401", f"{s.kind} {s.solver}: {exc.message}", _span_for(exc, s, varies, specs, ex)) from exc
     # the final pass, with outputs
     final = run_pass(np.asarray(result.x), silent=False)
     for v, xi in zip(varies, result.x):
-        memory[(s.span, v.span)] = float(xi)
+        memory[_memory_key(s, v)] = float(xi)
     entry = {
         **base, "algorithm": result.algorithm,
         "derivative_method": "Analytic" if analytic is not None else result.derivative_method,
@@ -183,7 +238,7 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         entry["stm_passes"] = analytic.passes
         entry["fallback_passes"] = analytic.fd_passes
         entry["fallback_points"] = analytic.fallbacks
-        nodes = _achieves(s) if s.kind == "Target" else _constraints(s)
+        nodes = achieves if s.kind == "Target" else constraints
         density = analytic.density(nodes)
         if density is not None:
             entry["jacobian_density"] = density
@@ -213,7 +268,7 @@ def _span_for(exc, s: A.SolverBlock, varies: list, specs: list, ex=None):
     """The position of the Vary, solver field (an IPOPT option) or block a SolverError is about."""
     for sp, v in zip(specs, varies):
         if exc.name == sp.name:
-            return v.span
+            return _node(v).span
     if ex is not None and exc.name and exc.name in ex.res.spans.get(s.solver, {}):
         return ex.res.span(s.solver, exc.name)
     return s.span
@@ -243,10 +298,9 @@ def _achieves(s: A.SolverBlock) -> list:
     return [a for a in _collect(s.body, (A.Achieve,)) if a.solver == s.solver]
 
 
-def _target_goals(ex, s) -> Callable[[SolverPass], dict]:
-    achieves = _achieves(s)
-    names = _unique([_named(a, a.goal) for a in achieves])
-    tolerances = [float(_option(ex, a.options, "Tolerance", ACHIEVE_TOLERANCE)) for a in achieves]
+def _target_goals(ex, achieves: list) -> Callable[[SolverPass], dict]:
+    names = _unique([_named(_node(a), _node(a).goal) for a in achieves])
+    tolerances = [float(_option(ex, _node(a).options, "Tolerance", ACHIEVE_TOLERANCE)) for a in achieves]
 
     def goals(final: SolverPass) -> dict:
         return {n: {"desired": final.desired.get(a, float("nan")), "achieved": final.achieved.get(a, float("nan")),
@@ -254,19 +308,18 @@ def _target_goals(ex, s) -> Callable[[SolverPass], dict]:
     return goals
 
 
-def _target(ex, s, specs, run_pass):
+def _target(ex, s, specs, run_pass, varies, achieves):
     from missionseq.solvers import solve
 
     dc = ex.res.values[s.solver]
-    achieves = _achieves(s)
     if not achieves:
         raise RunError("R402", f"Target {s.solver} has no Achieve command", s.span)
-    tolerances = np.array([float(_option(ex, a.options, "Tolerance", ACHIEVE_TOLERANCE)) for a in achieves])
+    tolerances = np.array([float(_option(ex, _node(a).options, "Tolerance", ACHIEVE_TOLERANCE)) for a in achieves])
     for a, t in zip(achieves, tolerances):
         if not t > 0.0:
-            raise RunError("R405", f"Achieve Tolerance must be > 0 (got {t:g})", a.span)
+            raise RunError("R405", f"Achieve Tolerance must be > 0 (got {t:g})", _node(a).span)
 
-    analytic, method = analytic_for(ex, s, str(dc["DerivativeMethod"]), run_pass, specs)
+    analytic, method = analytic_for(ex, s, str(dc["DerivativeMethod"]), run_pass, specs, varies)
     newton = str(dc["Algorithm"]) == "NewtonRaphson"
 
     def residual(x):  # Newton-Raphson with STM derivatives: the nominal pass is the STM pass
@@ -274,14 +327,14 @@ def _target(ex, s, specs, run_pass):
         missing = [a for a in achieves if a not in p.achieved]
         if missing:
             raise RunError("R403", "this Achieve was not reached in a solver pass (is it inside an If?)",
-                           missing[0].span)
+                           _node(missing[0]).span)
         return np.array([p.achieved[a] - p.desired[a] for a in achieves])
 
-    result = solve(residual, specs, tolerances, goal_names=_unique([_named(a, a.goal) for a in achieves]),
+    result = solve(residual, specs, tolerances, goal_names=_unique([_named(_node(a), _node(a).goal) for a in achieves]),
                    algorithm=str(dc["Algorithm"]), derivative_method=method,
                    max_iterations=int(dc["MaximumIterations"]), rank_tolerance=float(dc["RankTolerance"]),
                    jacobian=None if analytic is None else analytic.jacobian(achieves, sparse=True))
-    return result, _target_goals(ex, s), analytic
+    return result, _target_goals(ex, achieves), analytic
 
 
 def _constraints(s: A.SolverBlock) -> list:
@@ -291,7 +344,7 @@ def _constraints(s: A.SolverBlock) -> list:
 def _constraint_tolerances(ex, constraints: list) -> list:
     """Each NonlinearConstraint's ``{Tolerance = ...}`` (None when not given)."""
     out = []
-    for c in constraints:
+    for c in map(_node, constraints):
         tol = _option(ex, c.options, "Tolerance", None)
         if tol is not None and not tol > 0.0:
             raise RunError("R405", f"NonlinearConstraint Tolerance must be > 0 (got {tol:g})", c.span)
@@ -304,25 +357,45 @@ def _violation(op: str, d: float) -> float:
     return abs(d) if op == "=" else max(d, 0.0) if op == "<=" else max(-d, 0.0)
 
 
-def _optimize_goals(ex, s) -> Callable[[SolverPass], dict]:
-    constraints = _constraints(s)
-    names = _unique([_constraint_name(c) for c in constraints])
+def _optimize_goals(ex, constraints: list) -> Callable[[SolverPass], dict]:
+    names = _unique([_constraint_name(_node(c)) for c in constraints])
     tolerances = _constraint_tolerances(ex, constraints)
 
     def goals(final: SolverPass) -> dict:
         out: dict = {"objective": final.objective}
         for n, c, tol in zip(names, constraints, tolerances):
             d = final.constraints.get(c, float("nan"))
-            out[n] = {"difference": d, "violation": _violation(c.op, d)}  # difference = lhs - rhs
+            out[n] = {"difference": d, "violation": _violation(_node(c).op, d)}  # difference = lhs - rhs
             if tol is not None:
                 out[n]["tolerance"] = tol
         return out
     return goals
 
 
-def _optimize(ex, s, specs, run_pass):
-    from missionseq.solvers import derivative_method_for, ipopt_options_for, optimize
+#: run-time errors of a trial point's trajectory (impact, integrator step failures): IPOPT rejects
+#: the point and shortens its step (missionseq.solvers.EvaluationFailed)
+TRIAL_FAILURES = ("R201", "R202", "R203")
+
+
+def _trial(run_pass):
+    """``run_pass`` whose trajectory failures are :class:`~missionseq.solvers.EvaluationFailed`."""
+    from missionseq.solvers import EvaluationFailed
+
+    def trial(x, silent, tangent=None):
+        try:
+            return run_pass(x, silent, tangent)
+        except RunError as exc:
+            if exc.code in TRIAL_FAILURES:
+                raise EvaluationFailed(f"{exc.code}: {exc.message}") from exc
+            raise
+    return trial
+
+
+def _optimize(ex, s, specs, run_pass, varies, constraints):
+    from missionseq.solvers import EvaluationFailed, derivative_method_for, ipopt_options_for, optimize
     from missionseq.solvers.gmat_optimizers import NO_EQUIVALENT
+
+    run_pass = _trial(run_pass)
 
     otype = ex.res.type_of(s.solver)
     assigned = set(ex.res.spans.get(s.solver, {}))
@@ -335,7 +408,6 @@ def _optimize(ex, s, specs, run_pass):
     options, warnings = ipopt_options_for(otype, fields)
     for w in warnings:
         ex.ctx.warnings.append(f"{s.span}: warning[W204]: {w}")
-    constraints = _constraints(s)
     given = [t for t in _constraint_tolerances(ex, constraints) if t is not None]
     if given:  # GMAT: a constraint's Tolerance overrides FeasibilityTolerance; IPOPT has one
         options["constr_viol_tol"] = min(given)
@@ -348,19 +420,23 @@ def _optimize(ex, s, specs, run_pass):
         missing = [c for c in constraints if c not in p.constraints]
         if missing:
             raise RunError("R403", "this NonlinearConstraint was not reached in a solver pass (is it inside an If?)",
-                           missing[0].span)
+                           _node(missing[0]).span)
         return (p.objective if has_objective else 0.0), np.array([p.constraints[c] for c in constraints])
 
-    analytic, method = analytic_for(ex, s, derivative_method_for(otype, fields), run_pass, specs)
-    structure = None
-    if analytic is not None and constraints:  # IPOPT's jacobianstructure, from a tangent pass at the guess
-        structure = analytic.structure(constraints, np.array([sp.x0 for sp in specs]))
-    result = optimize(evaluate, specs, [c.op for c in constraints], np.zeros(len(constraints)),
-                      constraint_names=_unique([_constraint_name(c) for c in constraints]),
-                      derivative_method=method, options=options,
-                      gradient=None if analytic is None else analytic.gradient(constraints, has_objective, structure),
-                      jacobian_structure=structure)
-    return result, _optimize_goals(ex, s), analytic
+    analytic, method = analytic_for(ex, s, derivative_method_for(otype, fields), run_pass, specs, varies)
+    try:
+        structure = None
+        if analytic is not None and constraints:  # IPOPT's jacobianstructure, from a tangent pass at the guess
+            structure = analytic.structure(constraints, np.array([sp.x0 for sp in specs]))
+        result = optimize(evaluate, specs, [_node(c).op for c in constraints], np.zeros(len(constraints)),
+                          constraint_names=_unique([_constraint_name(_node(c)) for c in constraints]),
+                          derivative_method=method, options=options,
+                          gradient=None if analytic is None else analytic.gradient(constraints, has_objective,
+                                                                                   structure),
+                          jacobian_structure=structure)
+    except EvaluationFailed as exc:  # at the initial guess: the script's error
+        raise exc.__cause__ from None
+    return result, _optimize_goals(ex, constraints), analytic
 
 
 def _solver_report(ex, s, entry) -> None:

@@ -94,7 +94,9 @@ class Tangent:
         self.objective_mask: np.ndarray | None = None
         self.stm_propagations = 0
         self.diff = ExprDiff(self)
-        self._index = {id(v): i for i, v in enumerate(plan.varies)}
+        # Vary slot (a command, or (command, k) for its k-th repeat in a loop) -> column
+        self._index = {(id(v), 0) if not isinstance(v, tuple) else (id(v[0]), v[1]): i
+                       for i, v in enumerate(plan.varies)}
         self._pending = None
 
     # -- driving ------------------------------------------------------------------------------
@@ -151,8 +153,10 @@ class Tangent:
                 if c.solver != self.plan.solver:
                     return None
                 p = ex._current_pass(c.solver)
-                new = p.values[c] if p is not None and c in p.values else None
-                return self._write(c.target, self.unit(self._index[id(c)]), new)
+                key = p.peek(c) if p is not None else c
+                new = p.values.get(key) if p is not None else None
+                k = key[1] if isinstance(key, tuple) else 0
+                return self._write(c.target, self.unit(self._index[(id(c), k)]), new)
             case A.Assign():
                 if ex.checked.calls.get(c) == "spacecraft_copy":
                     src, dst = c.value.parts[0], c.target.parts[0]
@@ -191,7 +195,9 @@ class Tangent:
         return None
 
     def _goal(self, c, r: Row | None) -> None:
-        self.rows[c], self.masks[c] = self._finite(c, r)
+        p = self.ex._current_pass(c.solver)
+        key = p.last(c) if p is not None else c
+        self.rows[key], self.masks[key] = self._finite(c, r)
 
     def _objective(self, c, r: Row | None) -> None:
         self.objective, self.objective_mask = self._finite(c, r)

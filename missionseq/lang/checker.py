@@ -599,15 +599,14 @@ class _Checker:
 
     def _collect_hardware(self) -> None:
         for sc in [n for n, o in self.objects.items() if o.type_name == "Spacecraft"]:
-            names: list[str] = []
+            lists: dict[tuple, list[str]] = {}  # a later assignment of a list replaces it, as in GMAT
             for path, value, _span in self.assignments.get(sc, []):
                 if path in (("Tanks",), ("Thrusters",), ("AddHardware",), ("PowerSystem",)):
                     items = value.items if isinstance(value, A.ListLit) else (value,)
-                    for it in items:
-                        n = self._bare_name(it)
-                        if n:
-                            names.append(n)
-                            self.hardware_owner.setdefault(n, sc)
+                    lists[path] = [n for n in (self._bare_name(it) for it in items) if n]
+            names = [n for items in lists.values() for n in items]
+            for n in names:
+                self.hardware_owner.setdefault(n, sc)
             self.attached[sc] = names
 
     # ---------------------------------------------------------------- mission

@@ -26,3 +26,9 @@ class SolverError(MissionseqError):
         self.message = message
         self.name = name
         super().__init__(message)
+
+
+class EvaluationFailed(Exception):
+    """``evaluate`` or ``gradient`` cannot give values at this trial point (e.g. the trajectory
+    hits a body): the optimizer rejects the point and shortens its step (IPOPT's evaluation
+    error), instead of ending the solve. At the initial point it is an error of the caller's."""

@@ -25,7 +25,7 @@ from typing import Callable, Iterator, Mapping, Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from missionseq.solvers.errors import SolverError
+from missionseq.solvers.errors import EvaluationFailed, SolverError
 from missionseq.solvers.finite_difference import check_derivative_method, finite_difference_jacobian
 from missionseq.solvers.ipopt_status import ipopt_outcome
 from missionseq.solvers.results import IterationRecord, OptimizeResult
@@ -166,6 +166,8 @@ class _IpoptProblem:
         self.structure = structure
         self.constraint_names = tuple(constraint_names)
         self._derivs: "OrderedDict[bytes, tuple[np.ndarray, np.ndarray]]" = OrderedDict()
+        self.failed_points = 0
+        self.first_failure = ""
 
     def warn(self, text: str) -> None:
         if text not in self.warnings:
@@ -211,14 +213,26 @@ class _IpoptProblem:
         return np.asarray(jg, dtype=float)[rows, cols]
 
     # --- cyipopt callbacks -------------------------------------------------------------
+    def _guarded(self, call, s):
+        """A trial point where ``evaluate``/``gradient`` fails (:class:`EvaluationFailed`) is
+        IPOPT's evaluation error: IPOPT cuts the step back."""
+        import cyipopt
+
+        try:
+            return call(s)
+        except EvaluationFailed as exc:
+            self.failed_points += 1
+            self.first_failure = self.first_failure or str(exc)
+            raise cyipopt.CyIpoptEvaluationError(str(exc)) from exc
+
     def objective(self, s):
-        return self.evals.at(s)[0]
+        return self._guarded(lambda v: self.evals.at(v)[0], s)
 
     def constraints(self, s):
-        return self.evals.at(s)[1]
+        return self._guarded(lambda v: self.evals.at(v)[1], s)
 
     def gradient(self, s):
-        return self._derivatives(s)[0]
+        return self._guarded(lambda v: self._derivatives(v)[0], s)
 
     def jacobianstructure(self):
         """The declared (rows, cols), or the dense row-major pattern ``jacobian()`` then returns."""
@@ -228,7 +242,7 @@ class _IpoptProblem:
         return np.repeat(np.arange(m), n), np.tile(np.arange(n), m)
 
     def jacobian(self, s):
-        return self._derivatives(s)[1]
+        return self._guarded(lambda v: self._derivatives(v)[1], s)
 
     def intermediate(self, alg_mod, iter_count, obj_value, inf_pr, inf_du, mu, d_norm,
                      regularization_size, alpha_du, alpha_pr, ls_trials):
@@ -373,6 +387,9 @@ def optimize(
         worst = int(np.argmax(violation(g_final)))
         if violation(g_final)[worst] > 0.0:
             message += f"; largest violation: '{labels[worst]}' by {violation(g_final)[worst]:.6g}"
+    if problem.failed_points:  # one warning, however many trial points failed
+        problem.warn(f"{problem.failed_points} trial point(s) could not be evaluated (first: "
+                     f"{problem.first_failure}); IPOPT shortened the step")
     history = tuple(problem.history)
     return OptimizeResult(
         x=sv.to_user(s_final), fun=float(f_final), constraints=np.asarray(g_final, dtype=float),
