@@ -109,8 +109,12 @@ def _run(args) -> int:
         _summary(results, out)
     if results.get("unconverged"):
         went = "the mission stopped there" if results["status"] == "stopped" else \
-            "the mission went on from its last iterate"
-        print(f"error: {', '.join(results['unconverged'])} did not converge; {went} (exit code 4)", file=sys.stderr)
+            "the mission went on from its last iterate (IPOPT: its best)"
+        counts: dict[str, int] = {}
+        for name in results["unconverged"]:  # a solver in a loop is listed once, with its count
+            counts[name] = counts.get(name, 0) + 1
+        names = ", ".join(n if k == 1 else f"{n} ({k} times)" for n, k in counts.items())
+        print(f"error: {names} did not converge; {went} (exit code 4)", file=sys.stderr)
         return 4
     return 0
 

@@ -3,6 +3,8 @@ test), an explicit :class:`RunContext`, and no mutation of the AST.
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -38,6 +40,8 @@ class SolverPass:
     #: the discovery pass (a body with solver commands in loops): the Vary slots met, in order,
     #: with their initial value and the command (missionseq.interp.solver_glue)
     discovered: list | None = None
+    #: the discovery pass: each goal slot's name with its Array indices evaluated
+    labels: dict[object, str] = field(default_factory=dict)
 
     def peek(self, c) -> object:
         """The slot the next execution of ``c`` fills: ``c`` itself the first time in a pass,
@@ -238,6 +242,10 @@ class Executor:
             self.compiler.assign_target(s.target, self.scalar(s.initial, "Vary's initial value"), self.world)
         if p is not None and p.discovered is not None:
             options = {o.name: self.scalar(o.value, o.name) for o in s.options}
+            lo, hi = options.get("Lower", -math.inf), options.get("Upper", math.inf)
+            if math.isnan(lo) or math.isnan(hi) or not lo < hi:  # before the body propagates on
+                raise RunError("R405", f"Vary {self.target_label(s.target)}: Lower ({lo:g}) must be less than "
+                               f"Upper ({hi:g})", s.span)
             p.discovered.append((key, float(self.value(s.target)), self.target_label(s.target), options))
 
     def target_label(self, e) -> str:
@@ -246,10 +254,21 @@ class Executor:
             return f"{e.func.dotted}({', '.join(format(self.scalar(a, 'index'), 'g') for a in e.args)})"
         return _label(e)
 
+    def goal_label(self, s) -> str:
+        """An Achieve's or NonlinearConstraint's name with its Array indices evaluated
+        (``Miss(13, 4) = 0``); an expression side is the command's label when it has one."""
+        if isinstance(s, A.Achieve):
+            name = self.target_label(s.goal)
+            return s.label if name == "expr" and s.label else name
+        lhs, rhs = self.target_label(s.lhs), self.target_label(s.rhs)
+        return s.label if "expr" in (lhs, rhs) and s.label else f"{lhs} {s.op} {rhs}"
+
     def _achieve(self, s: A.Achieve) -> None:
         p = self._current_pass(s.solver)
         if p is not None:
             key = p.slot(s)
+            if p.discovered is not None:
+                p.labels[key] = self.goal_label(s)
             p.achieved[key] = self.scalar(s.goal, "Achieve's goal")
             p.desired[key] = self.scalar(s.value, "Achieve's value")
 
@@ -261,7 +280,10 @@ class Executor:
     def _constraint(self, s: A.NonlinearConstraint) -> None:
         p = self._current_pass(s.solver)
         if p is not None:
-            p.constraints[p.slot(s)] = self.scalar(s.lhs, "the constraint") - self.scalar(s.rhs, "the constraint")
+            key = p.slot(s)
+            if p.discovered is not None:
+                p.labels[key] = self.goal_label(s)
+            p.constraints[key] = self.scalar(s.lhs, "the constraint") - self.scalar(s.rhs, "the constraint")
 
     def _report(self, s: A.Report) -> None:
         if self.ctx.silent or not self.world.subscribers_on.get(s.file, True):

@@ -123,7 +123,7 @@ def _discover(ex, s: A.SolverBlock, start, start_from_memory: bool):
     """A body whose solver commands stand in loops has one Vary value / goal per execution: one
     pass with the initial guesses (as GMAT's Vary sets them where it stands) finds the slots in
     order, each Vary's guess and options evaluated where it ran. Returns (vary slots, specs,
-    achieve slots, constraint slots)."""
+    achieve slots, constraint slots, each goal slot's name with its Array indices evaluated)."""
     ex.world.restore(start)
     p = SolverPass(s.solver, {}, discovered=[])
     ex.ctx.passes.append(p)
@@ -141,7 +141,7 @@ def _discover(ex, s: A.SolverBlock, start, start_from_memory: bool):
             x0 = memory[_memory_key(s, key)]
         keys.append(key)
         specs.append(_spec(name, x0, options))
-    return keys, specs, list(p.achieved), list(p.constraints)
+    return keys, specs, list(p.achieved), list(p.constraints), p.labels
 
 
 def _check_specs(specs: list, varies: list) -> None:
@@ -172,8 +172,9 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
     memory = _memory(ex)
     start = world.snapshot()
     if _in_loop(s.body, s.solver):  # one Vary value / goal per execution
-        varies, specs, achieves, constraints = _discover(ex, s, start, exit_mode == "SaveAndContinue")
+        varies, specs, achieves, constraints, labels = _discover(ex, s, start, exit_mode == "SaveAndContinue")
     else:
+        labels = {}
         varies = [v for v in _collect(s.body, (A.Vary,)) if v.solver == s.solver]
         specs = _specs(ex, s, varies, exit_mode == "SaveAndContinue")
         achieves, constraints = _achieves(s), _constraints(s)
@@ -201,7 +202,7 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
             "exit_mode": exit_mode}
     if solve_mode in ("RunInitialGuess", "RunCorrected"):
         final = run_pass(x0, silent=False)
-        goals = _target_goals(ex, achieves) if s.kind == "Target" else _optimize_goals(ex, constraints)
+        goals = _target_goals(ex, achieves, labels) if s.kind == "Target" else _optimize_goals(ex, constraints, labels)
         entry = {**base, "algorithm": solve_mode, "converged": None, "status": "not_solved",
                  "message": f"SolveMode = {solve_mode}: the body ran once, without solving",
                  "iterations": 0, "function_evaluations": 1,
@@ -213,9 +214,9 @@ def run_solver_block(ex, s: A.SolverBlock) -> None:
         return
     try:
         if s.kind == "Target":
-            result, goals, analytic = _target(ex, s, specs, run_pass, varies, achieves)
+            result, goals, analytic = _target(ex, s, specs, run_pass, varies, achieves, labels)
         else:
-            result, goals, analytic = _optimize(ex, s, specs, run_pass, varies, constraints)
+            result, goals, analytic = _optimize(ex, s, specs, run_pass, varies, constraints, labels)
     except SolverError as exc:
         raise RunError("R401", f"{s.kind} {s.solver}: {exc.message}", _span_for(exc, s, varies, specs, ex)) from exc
     # the final pass, with outputs
@@ -298,8 +299,20 @@ def _achieves(s: A.SolverBlock) -> list:
     return [a for a in _collect(s.body, (A.Achieve,)) if a.solver == s.solver]
 
 
-def _target_goals(ex, achieves: list) -> Callable[[SolverPass], dict]:
-    names = _unique([_named(_node(a), _node(a).goal) for a in achieves])
+def _goal_names(slots: list, labels: dict | None) -> list[str]:
+    """The goals' names: a goal slot in a loop by the name the discovery pass evaluated
+    (``Miss(13, 4) = 0``), else by its command; repeats get a ``#2`` suffix."""
+    labels = labels or {}
+    out = []
+    for g in slots:
+        c = _node(g)
+        default = _constraint_name(c) if isinstance(c, A.NonlinearConstraint) else _named(c, c.goal)
+        out.append(labels.get(g, default))
+    return _unique(out)
+
+
+def _target_goals(ex, achieves: list, labels: dict | None = None) -> Callable[[SolverPass], dict]:
+    names = _goal_names(achieves, labels)
     tolerances = [float(_option(ex, _node(a).options, "Tolerance", ACHIEVE_TOLERANCE)) for a in achieves]
 
     def goals(final: SolverPass) -> dict:
@@ -308,7 +321,7 @@ def _target_goals(ex, achieves: list) -> Callable[[SolverPass], dict]:
     return goals
 
 
-def _target(ex, s, specs, run_pass, varies, achieves):
+def _target(ex, s, specs, run_pass, varies, achieves, labels=None):
     from missionseq.solvers import solve
 
     dc = ex.res.values[s.solver]
@@ -330,11 +343,11 @@ def _target(ex, s, specs, run_pass, varies, achieves):
                            _node(missing[0]).span)
         return np.array([p.achieved[a] - p.desired[a] for a in achieves])
 
-    result = solve(residual, specs, tolerances, goal_names=_unique([_named(_node(a), _node(a).goal) for a in achieves]),
+    result = solve(residual, specs, tolerances, goal_names=_goal_names(achieves, labels),
                    algorithm=str(dc["Algorithm"]), derivative_method=method,
                    max_iterations=int(dc["MaximumIterations"]), rank_tolerance=float(dc["RankTolerance"]),
                    jacobian=None if analytic is None else analytic.jacobian(achieves, sparse=True))
-    return result, _target_goals(ex, achieves), analytic
+    return result, _target_goals(ex, achieves, labels), analytic
 
 
 def _constraints(s: A.SolverBlock) -> list:
@@ -357,8 +370,8 @@ def _violation(op: str, d: float) -> float:
     return abs(d) if op == "=" else max(d, 0.0) if op == "<=" else max(-d, 0.0)
 
 
-def _optimize_goals(ex, constraints: list) -> Callable[[SolverPass], dict]:
-    names = _unique([_constraint_name(_node(c)) for c in constraints])
+def _optimize_goals(ex, constraints: list, labels: dict | None = None) -> Callable[[SolverPass], dict]:
+    names = _goal_names(constraints, labels)
     tolerances = _constraint_tolerances(ex, constraints)
 
     def goals(final: SolverPass) -> dict:
@@ -372,9 +385,9 @@ def _optimize_goals(ex, constraints: list) -> Callable[[SolverPass], dict]:
     return goals
 
 
-#: run-time errors of a trial point's trajectory (impact, integrator step failures): IPOPT rejects
-#: the point and shortens its step (missionseq.solvers.EvaluationFailed)
-TRIAL_FAILURES = ("R201", "R202", "R203")
+#: run-time errors of a trial point's trajectory (a failed integration, impact, integrator step
+#: failures): IPOPT rejects the point and shortens its step (missionseq.solvers.EvaluationFailed)
+TRIAL_FAILURES = ("R200", "R201", "R202", "R203")
 
 
 def _trial(run_pass):
@@ -391,7 +404,7 @@ def _trial(run_pass):
     return trial
 
 
-def _optimize(ex, s, specs, run_pass, varies, constraints):
+def _optimize(ex, s, specs, run_pass, varies, constraints, labels=None):
     from missionseq.solvers import EvaluationFailed, derivative_method_for, ipopt_options_for, optimize
     from missionseq.solvers.gmat_optimizers import NO_EQUIVALENT
 
@@ -408,6 +421,17 @@ def _optimize(ex, s, specs, run_pass, varies, constraints):
     options, warnings = ipopt_options_for(otype, fields)
     for w in warnings:
         ex.ctx.warnings.append(f"{s.span}: warning[W204]: {w}")
+    if "output_file" in options:  # IPOPT's own log: under the run's output folder, as every output
+        from missionseq.io.paths import safe_output_path
+
+        path, warning = safe_output_path(ex.ctx.out_dir, str(options["output_file"]))
+        if warning:
+            ex.ctx.warnings.append(f"{ex.res.span(s.solver, 'output_file')}: warning[W205]: "
+                                   f"{s.solver}.output_file: {warning}")
+        if path.as_posix() not in ex.ctx.outputs:
+            ex.ctx.outputs.append(path.as_posix())
+        options["output_file"] = str(path)
+        options.setdefault("file_print_level", 5)  # else the file follows print_level (0 here): empty
     given = [t for t in _constraint_tolerances(ex, constraints) if t is not None]
     if given:  # GMAT: a constraint's Tolerance overrides FeasibilityTolerance; IPOPT has one
         options["constr_viol_tol"] = min(given)
@@ -429,14 +453,14 @@ def _optimize(ex, s, specs, run_pass, varies, constraints):
         if analytic is not None and constraints:  # IPOPT's jacobianstructure, from a tangent pass at the guess
             structure = analytic.structure(constraints, np.array([sp.x0 for sp in specs]))
         result = optimize(evaluate, specs, [_node(c).op for c in constraints], np.zeros(len(constraints)),
-                          constraint_names=_unique([_constraint_name(_node(c)) for c in constraints]),
+                          constraint_names=_goal_names(constraints, labels),
                           derivative_method=method, options=options,
                           gradient=None if analytic is None else analytic.gradient(constraints, has_objective,
                                                                                    structure),
                           jacobian_structure=structure)
     except EvaluationFailed as exc:  # at the initial guess: the script's error
         raise exc.__cause__ from None
-    return result, _optimize_goals(ex, constraints), analytic
+    return result, _optimize_goals(ex, constraints, labels), analytic
 
 
 def _solver_report(ex, s, entry) -> None:

@@ -267,6 +267,18 @@ class _IpoptProblem:
         return True
 
 
+def _best_iterate(history, tol: float):
+    """The iterate a failed solve hands back: of those within ``tol`` of every constraint the one
+    with the lowest objective, else the one with the smallest largest violation."""
+    if not history:
+        return None
+    worst = [float(np.max(r.errors, initial=0.0)) for r in history]
+    feasible = [r for r, w in zip(history, worst) if w <= tol]
+    if feasible:
+        return min(feasible, key=lambda r: r.objective)
+    return history[int(np.argmin(worst))]
+
+
 def _check_constraints(kinds: Sequence[str], values: np.ndarray, names: Sequence[str]) -> tuple[str, ...]:
     kinds = tuple(kinds)
     if values.ndim != 1 or values.size != len(kinds):
@@ -358,9 +370,10 @@ def optimize(
     structure = check_structure(jacobian_structure, m, sv.n)
     evals = _Evaluations(evaluate, sv, m, max_size=max(16, 4 * sv.n + 4))
     problem = _IpoptProblem(evals, derivative_method, gradient, violation, callback, structure, labels)
-    for name, step in zip(sv.names, sv.max_step):
-        if math.isfinite(step):
-            problem.warn(f"MaxStep of '{name}' is not used by IPOPT")
+    stepped = [name for name, step in zip(sv.names, sv.max_step) if math.isfinite(step)]
+    if stepped:  # one warning, however many variables (a Vary in a loop is one per execution)
+        more = f" and {len(stepped) - 3} more" if len(stepped) > 3 else ""
+        problem.warn(f"MaxStep of {', '.join(repr(n) for n in stepped[:3])}{more} is not used by IPOPT")
     nlp = cyipopt.Problem(
         n=sv.n, m=m, problem_obj=problem, lb=sv.lower, ub=sv.upper,
         cl=np.array([b[0] for b in bounds]), cu=np.array([b[1] for b in bounds]))
@@ -373,7 +386,11 @@ def optimize(
     merged = {**DEFAULT_IPOPT_OPTIONS, **dict(options or {})}
     for key, value in merged.items():
         _add_option(nlp, str(key), value)
-    s_final, info = nlp.solve(sv.s0.copy())
+    try:
+        s_final, info = nlp.solve(sv.s0.copy())
+    finally:  # frees IPOPT's problem (and closes an output_file log, which it flushes only then)
+        problem.nlp = None
+        nlp.close()
     s_final = np.asarray(s_final, dtype=float)
     cached = evals.lookup(s_final)
     if cached is not None:
@@ -383,16 +400,24 @@ def optimize(
         g_final = np.asarray(info["g"], dtype=float).reshape(-1)
     outcome = ipopt_outcome(info["status"])
     message = outcome.message
-    if not outcome.success and m:
-        worst = int(np.argmax(violation(g_final)))
-        if violation(g_final)[worst] > 0.0:
-            message += f"; largest violation: '{labels[worst]}' by {violation(g_final)[worst]:.6g}"
+    x_final = sv.to_user(s_final)
+    best = None if outcome.success else _best_iterate(problem.history, float(merged.get("constr_viol_tol", 1e-4)))
+    if best is not None and not np.array_equal(best.x, x_final):
+        x_final, f_final, g_final = np.asarray(best.x, dtype=float), best.objective, np.asarray(best.constraints)
+        message += (f"; the best iterate is returned (iteration {best.iteration}: objective {best.objective:.6g}, "
+                    f"largest violation {float(np.max(best.errors, initial=0.0)):.6g})")
+    if not outcome.success and m:  # the largest violations (at most five), by constraint name
+        viol = violation(g_final)
+        worst = [int(i) for i in np.argsort(-viol, kind="stable")[:5] if viol[i] > 0.0]
+        if worst:
+            what = ", ".join(f"'{labels[i]}' by {viol[i]:.6g}" for i in worst)
+            message += f"; largest violation{'s' if len(worst) > 1 else ''}: {what}"
     if problem.failed_points:  # one warning, however many trial points failed
         problem.warn(f"{problem.failed_points} trial point(s) could not be evaluated (first: "
                      f"{problem.first_failure}); IPOPT shortened the step")
     history = tuple(problem.history)
     return OptimizeResult(
-        x=sv.to_user(s_final), fun=float(f_final), constraints=np.asarray(g_final, dtype=float),
+        x=x_final, fun=float(f_final), constraints=np.asarray(g_final, dtype=float),
         constraint_errors=violation(g_final), success=outcome.success, status=outcome.status,
         message=message, ipopt_status=int(info["status"]),
         nit=history[-1].iteration if history else 0, nfev=evals.nfev, njev=problem.njev,

@@ -46,7 +46,8 @@ def test_one_variable_and_goal_per_loop_execution(tmp_path):
     assert opt["converged"] and opt["derivatives"] == "stm"
     assert list(opt["variables"]) == ["X(1, 1)", "X(1, 2)", "X(1, 3)", "X(1, 4)"]
     np.testing.assert_allclose(list(opt["variables"].values()), [1, 2, 3, 4], atol=1e-6)
-    assert len([g for g in opt["goals"] if g != "objective"]) == 4
+    # a goal slot in a loop is named with its Array indices evaluated
+    assert [g for g in opt["goals"] if g != "objective"] == [f"X(1, {i}) >= i" for i in range(1, 5)]
     assert dc["converged"] and dc["derivatives"] == "stm"
     np.testing.assert_allclose(list(dc["variables"].values()), np.sqrt([1, 2, 3]), rtol=1e-10)
 
@@ -232,3 +233,30 @@ BeginMissionSequence;
 Other = Sat;
 """
     assert run_text(text, tmp_path)["status"] == "completed"
+
+
+def test_an_empty_bound_window_in_a_loop_stops_at_the_vary(tmp_path):
+    """A burn window shorter than its minimum (Lower = Dmin, Upper = H - Dmin with Dmin > H / 2):
+    R405 at that Vary, with its indices, in the first pass, before the body's Propagate runs."""
+    from missionseq.lang.diagnostics import RunError
+
+    text = IMPACT.replace("Create Variable V;", "Create Variable V k Dmin H;\nCreate Array Dur[1, 3];")
+    text = text.replace("BeginMissionSequence;", "BeginMissionSequence;\nDmin = 0.6;\nH = 1;")
+    text = text.replace("   Vary NLP(V = 7.5, {Lower = 3, Upper = 12});",
+                        "   For k = 1:3\n      Vary NLP(Dur(1, k) = 0.5, {Lower = Dmin, Upper = H - Dmin});\n   EndFor;\n"
+                        "   Vary NLP(V = 7.5, {Lower = 3, Upper = 12});")
+    with pytest.raises(RunError) as err:
+        run_text(text, tmp_path)
+    assert err.value.code == "R405" and "Vary Dur(1, 1): Lower (0.6) must be less than Upper (0.4)" in str(err.value)
+    assert "Vary NLP(Dur(1, k)" in text.splitlines()[err.value.span.line - 1]
+
+
+def test_ipopt_output_file_is_written_under_the_output_folder(tmp_path):
+    """``NLP.output_file`` (an IPOPT option passed through) lands in the run's output folder,
+    listed among its outputs, with IPOPT's iteration table in it."""
+    text = IMPACT.replace("NLP.DerivativeMethod = Analytic;",
+                          "NLP.DerivativeMethod = Analytic;\nNLP.output_file = 'ipopt_log.txt';")
+    results = run_text(text, tmp_path)
+    log = tmp_path / "ipopt_log.txt"
+    assert log.exists() and "iter    objective" in log.read_text()
+    assert any(o.endswith("ipopt_log.txt") for o in results["outputs"])

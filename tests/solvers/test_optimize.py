@@ -231,6 +231,23 @@ def test_max_step_is_reported_as_unused():
     assert any("MaxStep of 'x1'" in w for w in res.warnings)
 
 
+def test_max_step_of_many_variables_is_one_warning():
+    specs = [VarySpec(f"x{i}", 0.5, max_step=0.1) for i in range(5)]
+    res = optimize(lambda x: (float(np.sum((x - 1.0) ** 2)), np.zeros(0)), specs, [], [])
+    assert [w for w in res.warnings if "MaxStep" in w] == [
+        "MaxStep of 'x0', 'x1', 'x2' and 2 more is not used by IPOPT"]
+
+
+def test_the_largest_violations_are_named_in_order():
+    """Three constraints no point can meet (x^2 + c <= 0 for c = 1, 3, 2): at IPOPT's last point
+    (x = 0) they are violated by 1, 3 and 2, and the message names them largest first."""
+    res = optimize(lambda x: (x[0] ** 2, np.array([x[0] ** 2 + 1.0, x[0] ** 2 + 3.0, x[0] ** 2 + 2.0])),
+                   [VarySpec("x", 1.0)], ["<=", "<=", "<="], [0.0, 0.0, 0.0], constraint_names=("a", "b", "c"))
+    assert not res.success
+    i_b, i_c, i_a = (res.message.index(f"'{n}' by") for n in "bca")
+    assert i_b < i_c < i_a, res.message
+
+
 def test_exceptions_from_the_body_propagate():
     class Impact(RuntimeError):
         pass
@@ -242,3 +259,17 @@ def test_exceptions_from_the_body_propagate():
 
     with pytest.raises(Impact):
         optimize(body, [VarySpec("x1", 0.5), VarySpec("x2", 0.1)], ["<="], [4.0])
+
+
+def test_a_failed_solve_returns_its_best_iterate():
+    """min y on the unit circle from the feasible (1, 0), stopped after one iteration: the step
+    along the tangent leaves the circle, so iteration 0 is the only point within the feasibility
+    tolerance and is returned (objective 0), not the last iterate."""
+    res = optimize(lambda v: (v[1], np.array([v[0] ** 2 + v[1] ** 2])), [VarySpec("x", 1.0), VarySpec("y", 0.0)],
+                   ["="], [1.0], options={"max_iter": 1})
+    assert not res.success
+    last = res.history[-1]
+    assert float(np.max(last.errors)) > 1e-4, "the test needs an infeasible last iterate"
+    np.testing.assert_array_equal(res.x, [1.0, 0.0])
+    assert res.fun == 0.0 and res.constraint_errors[0] == 0.0
+    assert "the best iterate is returned (iteration 0: objective 0" in res.message
