@@ -1,0 +1,165 @@
+% The minimum-fuel design, sequence part (design.mission): the guess written down in
+% design_guess.inc is turned into node states by propagating it (forward from deployment to node
+% MatchNode, backward from the DRO to the nodes after it); a DifferentialCorrector continuation
+% (NHom stages) closes the mismatch where the two fills meet; then an IPOPT Optimize with exact
+% sparse derivatives minimises the total thrust-on time at full thrust subject to continuity at
+% every node, a lunar flyby altitude of at least MinFlybyAlt and nodes at least MinEarthDist from
+% the Earth. The legs of one pass are design_legs.inc; resources: design_resources.inc.
+%
+% Controls: the pre-flyby burn (duration, VNB-Earth azimuth/elevation), the DRO arrival
+% (ArrShift days along the DRO: epoch and phase), the NNode node states, and per burn segment q
+% (H days, NSub per arc between two nodes) a full-thrust on-time Dur(q) at the segment's start and
+% a direction Az(q)/El(q) in EarthMJ2000Eq axes (thruster EP_Design). A segment with
+% Dur = H - Dmin burns throughout, one at Dmin coasts: the burn arcs are the runs of burning
+% segments, in time order by construction.
+
+T0 = Sat.TDBModJulian;
+For k = 1:NNode
+   NodeDay(k, 1) = TFirst + (k - 1) * NSub * H;
+EndFor;
+For q = 1:(NNode - 1) * NSub
+   tS = TFirst + (q - 1) * H;
+   Dur(q, 1) = max(Dmin, min(H - Dmin, min(tS + H, LEnd) - max(tS, LStart)));
+   Az(q, 1) = LAz + (LAz1 - LAz) * max(0, min(1, (tS - LStart) / (LEnd - LStart)));
+   El(q, 1) = LEl + (LEl1 - LEl) * max(0, min(1, (tS - LStart) / (LEnd - LStart)));
+EndFor;
+
+% ---- fill the nodes: forward from deployment with the guessed burns up to node MatchNode ...
+Fw = Sat;
+Propagate 'Fill: to the pre-flyby burn' DProp(Fw) {Fw.ElapsedDays = PreStart};
+Fw.EP_Earth.ThrustDirection1 = cos(PreEl) * cos(PreAz);
+Fw.EP_Earth.ThrustDirection2 = cos(PreEl) * sin(PreAz);
+Fw.EP_Earth.ThrustDirection3 = sin(PreEl);
+BeginFiniteBurn EarthBurn(Fw);
+Propagate 'Fill: pre-flyby burn' DProp(Fw) {Fw.ElapsedDays = PreDur};
+EndFiniteBurn EarthBurn(Fw);
+Propagate 'Fill: to the first node' DProp(Fw) {Fw.TDBModJulian = T0 + TFirst};
+For k = 1:MatchNode
+   Node(k, 1) = Fw.X;
+   Node(k, 2) = Fw.Y;
+   Node(k, 3) = Fw.Z;
+   Node(k, 4) = Fw.VX;
+   Node(k, 5) = Fw.VY;
+   Node(k, 6) = Fw.VZ;
+   For j = 1:NSub
+      q = (k - 1) * NSub + j;
+      Fw.EP_Design.ThrustDirection1 = cos(El(q, 1)) * cos(Az(q, 1));
+      Fw.EP_Design.ThrustDirection2 = cos(El(q, 1)) * sin(Az(q, 1));
+      Fw.EP_Design.ThrustDirection3 = sin(El(q, 1));
+      BeginFiniteBurn SegBurn(Fw);
+      Propagate 'Fill: segment burn' DProp(Fw) {Fw.ElapsedDays = Dur(q, 1)};
+      EndFiniteBurn SegBurn(Fw);
+      Propagate 'Fill: segment coast' DProp(Fw) {Fw.TDBModJulian = T0 + NodeDay(k, 1) + j * H};
+   EndFor;
+EndFor;
+% ... and backward from the DRO (coasting) down to the node after MatchNode
+Bw = DRO;
+Propagate 'Fill: along the DRO' DProp(Bw) {Bw.ElapsedDays = ArrShift};
+BeginFiniteBurn DROBurn(Bw);
+Propagate 'Fill: DRO insertion backward' BackProp DProp(Bw) {Bw.ElapsedDays = -DRODur};
+EndFiniteBurn DROBurn(Bw);
+For k = NNode:-1:MatchNode + 1
+   Propagate 'Fill: backward to a node' BackProp DProp(Bw) {Bw.TDBModJulian = T0 + NodeDay(k, 1)};
+   Node(k, 1) = Bw.X;
+   Node(k, 2) = Bw.Y;
+   Node(k, 3) = Bw.Z;
+   Node(k, 4) = Bw.VX;
+   Node(k, 5) = Bw.VY;
+   Node(k, 6) = Bw.VZ;
+EndFor;
+
+% ---- the mismatches of the filled guess: zero except where the forward and backward fills meet
+#Include 'design_legs.inc'
+For k = 1:NNode + 1
+   For c = 1:6
+      Gap(k, c) = Miss(k, c);
+   EndFor;
+EndFor;
+
+% ---- feasibility by continuation: stage s of NHom asks the corrector for the mismatches
+% (1 - s / NHom) times those of the filled guess (minimum-norm Newton steps, exact derivatives);
+% each stage starts from the one before. The flyby altitude is checked by the Optimize below.
+For Stage = 1:NHom
+   Lam = Stage / NHom;
+   Target 'Continuation to a feasible transfer' DC {SolveMode = Solve, ExitMode = SaveAndContinue};
+   Vary DC(PreDur = PreDur, {Perturbation = 1e-6, Lower = 0.5, Upper = 3.5, MultiplicativeScaleFactor = DurScale});
+   Vary DC(PreAz = PreAz, {Perturbation = 1e-7, MultiplicativeScaleFactor = AngScale});
+   Vary DC(PreEl = PreEl, {Perturbation = 1e-7, Lower = -1.5, Upper = 1.5, MultiplicativeScaleFactor = AngScale});
+   Vary DC(ArrShift = ArrShift, {Perturbation = 1e-6, Lower = ArrMin, Upper = ArrMax, MultiplicativeScaleFactor = DurScale});
+   For k = 1:NNode
+      For c = 1:3
+         Vary DC(Node(k, c), {Perturbation = 1e-3, MultiplicativeScaleFactor = 1 / PosScale});
+      EndFor;
+      For c = 4:6
+         Vary DC(Node(k, c), {Perturbation = 1e-8, MultiplicativeScaleFactor = VelScale});
+      EndFor;
+   EndFor;
+   For q = 1:(NNode - 1) * NSub
+      Vary DC(Dur(q, 1), {Perturbation = 1e-6, Lower = Dmin, Upper = H - Dmin, MultiplicativeScaleFactor = DurScale});
+      Vary DC(Az(q, 1), {Perturbation = 1e-7, MultiplicativeScaleFactor = AngScale});
+      Vary DC(El(q, 1), {Perturbation = 1e-7, Lower = -1.5, Upper = 1.5, MultiplicativeScaleFactor = AngScale});
+   EndFor;
+   #Include 'design_legs.inc'
+   For k = 1:NNode + 1
+      For c = 1:6
+         Achieve DC(Miss(k, c) = (1 - Lam) * Gap(k, c), {Tolerance = MissTol});
+      EndFor;
+   EndFor;
+   EndTarget;
+   Report DesignReport 'continuation stage, lambda, burn days, flyby altitude km' Stage Lam BurnDays FlybyAlt
+EndFor;
+
+% ---- minimum fuel: IPOPT from the feasible transfer, continuity as equality constraints
+Optimize 'Minimum fuel' NLP {SolveMode = Solve, ExitMode = SaveAndContinue};
+   Vary NLP(PreDur = PreDur, {Perturbation = 1e-6, Lower = 0.5, Upper = 3.5, MultiplicativeScaleFactor = DurScale});
+   Vary NLP(PreAz = PreAz, {Perturbation = 1e-7, MultiplicativeScaleFactor = AngScale});
+   Vary NLP(PreEl = PreEl, {Perturbation = 1e-7, Lower = -1.5, Upper = 1.5, MultiplicativeScaleFactor = AngScale});
+   Vary NLP(ArrShift = ArrShift, {Perturbation = 1e-6, Lower = ArrMin, Upper = ArrMax, MultiplicativeScaleFactor = DurScale});
+   For k = 1:NNode
+      For c = 1:3
+         Vary NLP(Node(k, c), {Perturbation = 1e-3, MultiplicativeScaleFactor = 1 / PosScale});
+      EndFor;
+      For c = 4:6
+         Vary NLP(Node(k, c), {Perturbation = 1e-8, MultiplicativeScaleFactor = VelScale});
+      EndFor;
+   EndFor;
+   For q = 1:(NNode - 1) * NSub
+      Vary NLP(Dur(q, 1), {Perturbation = 1e-6, Lower = Dmin, Upper = H - Dmin, MultiplicativeScaleFactor = DurScale});
+      Vary NLP(Az(q, 1), {Perturbation = 1e-7, MultiplicativeScaleFactor = AngScale});
+      Vary NLP(El(q, 1), {Perturbation = 1e-7, Lower = -1.5, Upper = 1.5, MultiplicativeScaleFactor = AngScale});
+   EndFor;
+   #Include 'design_legs.inc'
+   For k = 1:NNode + 1
+      For c = 1:6
+         NonlinearConstraint NLP(Miss(k, c) = 0);
+      EndFor;
+   EndFor;
+   NonlinearConstraint NLP(FlybyAlt >= MinFlybyAlt);
+   For k = 1:NNode
+      NonlinearConstraint NLP(sqrt(Node(k, 1)^2 + Node(k, 2)^2 + Node(k, 3)^2) >= MinEarthDist);
+   EndFor;
+   Minimize NLP(BurnDays);
+EndOptimize;
+
+% ---- the burns as the paper converts them (constant mass): dV = T dt / m, with T the thrusters'
+% ConstantThrust and m the spacecraft's mass; propellant at the thruster's Isp
+Thrust = EP_Design.ConstantThrust;
+Mass = Sat.TotalMass;
+Isp = EP_Earth.Isp;
+DVPerDay = Thrust * 86400 / Mass;
+SegDays = BurnDays - PreDur;
+PreDV = EP_Earth.ConstantThrust * 86400 / Mass * PreDur;
+LongDV = DVPerDay * SegDays;
+DRODV = EP_Luna.ConstantThrust * 86400 / Mass * DRODur;
+TotalDV = PreDV + LongDV + DRODV;
+Propellant = (EP_Earth.ConstantThrust * PreDur / EP_Earth.Isp + Thrust * SegDays / Isp + EP_Luna.ConstantThrust * DRODur / EP_Luna.Isp) * 86400 / G0;
+ArrDay = ArrEpoch - T0;
+Report DesignReport 'pre-flyby: start day, duration d, dV m/s, az, el rad (VNB Earth)' PreStart PreDur PreDV PreAz PreEl
+Report DesignReport 'flyby altitude km' FlybyAlt
+Report DesignReport 'segment burns: days, dV m/s' SegDays LongDV
+Report DesignReport 'DRO insertion: arrival day, duration d, dV m/s' ArrDay DRODur DRODV
+Report DesignReport 'total dV m/s, propellant kg (constant-mass dV convention)' TotalDV Propellant
+For q = 1:(NNode - 1) * NSub
+   tS = TFirst + (q - 1) * H;
+   Report DesignReport 'segment: index, start day, on-time d, az, el' q tS Dur(q, 1) Az(q, 1) El(q, 1)
+EndFor;
