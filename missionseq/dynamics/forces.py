@@ -9,11 +9,12 @@ import numpy as np
 
 from missionseq.dynamics.gravity_field import GravityField
 from missionseq.ephem.constants import BodyConstants, body_constants
+from missionseq.kernels import drag as _drag
 from missionseq.kernels import srp as _srp
 from missionseq.dynamics.thrust import ThrustSpec
 from missionseq.kernels import rhs as _rhs
 
-__all__ = ["ForceModelSpec", "SRPSpec", "ChebTableLike", "build_model", "thrust_table", "table_bodies"]
+__all__ = ["ForceModelSpec", "SRPSpec", "DragSpec", "ATMOSPHERE_MODELS", "ChebTableLike", "build_model", "thrust_table", "table_bodies"]
 
 
 class ChebTableLike(Protocol):
@@ -49,6 +50,37 @@ class SRPSpec:
     shadow_bodies: tuple[str, ...] | None = None
 
 
+#: GMAT Drag.AtmosphereModel values modelled -> kernel code (MSISE90 computed with NRLMSISE-00)
+ATMOSPHERE_MODELS = {"Exponential": _rhs.DRAG_EXPONENTIAL, "MSISE90": _rhs.DRAG_MSIS, "NRLMSISE00": _rhs.DRAG_MSIS}
+
+
+@dataclass(frozen=True)
+class DragSpec:
+    """Atmospheric drag of an Earth-centred force model (GMAT's ``Drag.*`` with constant fluxes).
+
+    The spacecraft's Cd and drag area (m^2) are given per run (``Propagator.start(drag=...)``).
+
+    Attributes
+    ----------
+    atmosphere : str
+        'Exponential' (Vallado's table), 'MSISE90' or 'NRLMSISE00' (both NRLMSISE-00, see
+        :mod:`missionseq.kernels.drag`).
+    f107, f107a : float
+        Daily and 81-day mean 10.7 cm solar flux (GMAT ``F107``, ``F107A``; default 150).
+    kp : float
+        Geomagnetic index Kp (GMAT ``MagneticIndex``, default 3), converted to Ap as GMAT does.
+    """
+
+    atmosphere: str = "Exponential"
+    f107: float = 150.0
+    f107a: float = 150.0
+    kp: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.atmosphere not in ATMOSPHERE_MODELS:
+            raise ValueError(f"unknown atmosphere model {self.atmosphere!r}; known: {sorted(ATMOSPHERE_MODELS)}")
+
+
 @dataclass(frozen=True)
 class ForceModelSpec:
     """A force model.
@@ -72,6 +104,8 @@ class ForceModelSpec:
         Its own ``mu`` is used for the central term too (as GMAT does).
     srp : SRPSpec or None
         Spherical SRP.
+    drag : DragSpec or None
+        Atmospheric drag (Earth-centred only; needs the Earth's orientation table).
     """
 
     central_body: str = "Earth"
@@ -81,8 +115,11 @@ class ForceModelSpec:
     error_control: str = "RSSStep"
     gravity: GravityField | None = None
     srp: SRPSpec | None = None
+    drag: DragSpec | None = None
 
     def __post_init__(self) -> None:
+        if self.drag is not None and self.central_body != "Earth":
+            raise ValueError(f"drag is modelled for Earth-centred force models only, not {self.central_body}")
         if self.central_body in self.point_masses:
             object.__setattr__(self, "point_masses",
                                tuple(b for b in self.point_masses if b != self.central_body))
@@ -168,8 +205,8 @@ def table_bodies(spec: ForceModelSpec) -> tuple[str, ...]:
 
 
 def build_ext(spec: ForceModelSpec, tab_bodies: Sequence[str], orientation, sc_srp: np.ndarray | None,
-              nsc: int) -> tuple:
-    """The ``ext`` part of the kernel model (harmonics, SRP); see :mod:`missionseq.kernels.rhs`."""
+              nsc: int, sc_drag: np.ndarray | None = None) -> tuple:
+    """The ``ext`` part of the kernel model (harmonics, SRP, drag); see :mod:`missionseq.kernels.rhs`."""
     ext = list(_rhs.empty_ext(nsc))
     if spec.gravity is not None:
         g = spec.gravity
@@ -184,6 +221,24 @@ def build_ext(spec: ForceModelSpec, tab_bodies: Sequence[str], orientation, sc_s
         ext[_rhs.X_GR] = float(g.radius)
         ext[_rhs.X_GDEG] = int(g.degree)
         ext[_rhs.X_GORD] = int(g.order)
+    if spec.drag is not None:
+        if orientation is None:
+            raise ValueError("drag needs the Earth's orientation table")
+        if sc_drag is None:
+            raise ValueError("drag needs each spacecraft's (Cd, area_m2)")
+        d = spec.drag
+        ext[_rhs.X_DRAG] = ATMOSPHERE_MODELS[d.atmosphere]
+        if ext[_rhs.X_DRAG] == _rhs.DRAG_MSIS:
+            _drag.init_msis()
+        c = spec._constants("Earth")
+        p = np.zeros(_rhs.NDRAGP)
+        p[_rhs.DP_F107], p[_rhs.DP_F107A], p[_rhs.DP_AP] = d.f107, d.f107a, _drag.kp_to_ap(d.kp)
+        p[_rhs.DP_RADIUS], p[_rhs.DP_FLAT] = c.equatorial_radius, c.flattening
+        ext[_rhs.X_DRAGP] = p
+        ext[_rhs.X_SCDRAG] = np.ascontiguousarray(np.asarray(sc_drag, dtype=np.float64).reshape(nsc, 2))
+        (ext[_rhs.X_MWI], ext[_rhs.X_MWF], ext[_rhs.X_MWAP], ext[_rhs.X_MWD],
+         ext[_rhs.X_MWT]) = _drag.msis_work()
+    if spec.gravity is not None or spec.drag is not None:
         if spec.central_body == "Earth":
             ext[_rhs.X_ROT] = _rhs.ROT_EARTH
             (ext[_rhs.X_ECOEF], ext[_rhs.X_ET0], ext[_rhs.X_ESEG], ext[_rhs.X_LEAP],
@@ -217,13 +272,13 @@ def build_ext(spec: ForceModelSpec, tab_bodies: Sequence[str], orientation, sc_s
 
 def build_model(spec: ForceModelSpec, table: ChebTableLike | None,
                 thr: np.ndarray | None = None, orientation=None, sc_srp: np.ndarray | None = None,
-                nsc: int = 1) -> tuple:
+                nsc: int = 1, sc_drag: np.ndarray | None = None) -> tuple:
     """Assemble the kernel ``model`` tuple for ``spec`` with ephemeris ``table``.
 
     ``table`` must hold the bodies of :func:`table_bodies` relative to the central body (it may
     be None when there are none). ``thr`` is a thruster table from :func:`thrust_table`;
     ``orientation`` the central body's orientation table (harmonics); ``sc_srp`` (nsc, 2) the
-    spacecraft's Cr and SRP area (m^2).
+    spacecraft's Cr and SRP area (m^2); ``sc_drag`` (nsc, 2) their Cd and drag area (m^2).
     """
     npm = len(spec.point_masses)
     if table_bodies(spec):
@@ -255,5 +310,5 @@ def build_model(spec: ForceModelSpec, table: ChebTableLike | None,
     return (float(spec.mu(spec.central_body)), float(rad_c), pm_mu, pm_tab, pm_rad, cheb, t0, seg,
             np.ascontiguousarray(thr, dtype=np.float64), np.zeros((max(nb, 1), 3)),
             np.zeros((max(nb, 1), 3)), np.zeros(_rhs.NWORK),
-            build_ext(spec, table.bodies if table is not None else (), orientation, sc_srp, nsc)
-            if (spec.gravity is not None or spec.srp is not None) else None)
+            build_ext(spec, table.bodies if table is not None else (), orientation, sc_srp, nsc, sc_drag)
+            if (spec.gravity is not None or spec.srp is not None or spec.drag is not None) else None)

@@ -67,7 +67,7 @@ class PropagationService:
 
     def _build_setup(self, prop_name: str) -> _PropSetup:
         from missionseq.ephem.constants import BodyConstants
-        from missionseq.dynamics.forces import ForceModelSpec, SRPSpec
+        from missionseq.dynamics.forces import DragSpec, ForceModelSpec, SRPSpec
         from missionseq.propagation.spec import IntegratorSpec, PropagatorSpec
 
         res = self.ex.res
@@ -98,9 +98,17 @@ class PropagationService:
             if fv.get("SRP"):
                 srp = SRPSpec(flux_w_m2=float(fv.get("SRP.Flux", 1367.0)),
                               au_km=float(fv.get("SRP.Nominal_Sun", 149597870.691)))
+            drag = None
+            atmosphere = str(fv.get("Drag.AtmosphereModel") or "None")
+            if atmosphere != "None":
+                if central != "Earth":
+                    raise RunError("R304", f"{fm_name}: drag ({atmosphere}) is modelled about the Earth only, not "
+                                           f"{central}", res.span(fm_name, "Drag.AtmosphereModel"))
+                drag = DragSpec(atmosphere, f107=float(fv.get("Drag.F107", 150.0)),
+                                f107a=float(fv.get("Drag.F107A", 150.0)), kp=float(fv.get("Drag.MagneticIndex", 3.0)))
             fm = ForceModelSpec(central_body=central, point_masses=tuple(b for b in points if b != central),
                                 constants=consts, error_control=str(fv.get("ErrorControl") or "RSSStep"),
-                                gravity=gravity, srp=srp)
+                                gravity=gravity, srp=srp, drag=drag)
         else:
             central = "Earth"
             fm = ForceModelSpec(central_body="Earth", constants=consts)
@@ -111,7 +119,7 @@ class PropagationService:
                                 stop_if_accuracy_violated=bool(pv["StopIfAccuracyIsViolated"]))
         except ValueError as exc:
             raise RunError("R303", f"{prop_name}: {exc}", res.span(prop_name)) from exc
-        needs_span = bool(fm.point_masses) or fm.gravity is not None or fm.srp is not None
+        needs_span = bool(fm.point_masses) or fm.gravity is not None or fm.srp is not None or fm.drag is not None
         return _PropSetup(PropagatorSpec(integrator=ig, force_model=fm), central, needs_span)
 
     def _gravity(self, fm_name: str, body: str):
@@ -182,13 +190,14 @@ class PropagationService:
         masses = np.array([sc.total_mass for sc in sats])
         thrust, limits = self._thrust(sats, s.span)
         srp = np.array([[sc.cr, sc.srp_area] for sc in sats]) if setup.spec.force_model.srp is not None else None
+        drag = np.array([[sc.cd, sc.drag_area] for sc in sats]) if setup.spec.force_model.drag is not None else None
         tangent = ex.ctx.tangent  # a solver's tangent pass (missionseq.interp.tangent), or None
         tangent = tangent if tangent is not None and tangent.tracks(names) else None
         start = (states.copy(), masses.copy()) if tangent is not None else None
         # the tangent pass asks for the thrust-parameter / initial-mass sensitivities it needs
         sens = tangent.sensitivity_keys(names, thrust) if tangent is not None else None
         run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp, stm=tangent is not None,
-                         sensitivities=sens)
+                         sensitivities=sens, drag=drag)
         bar = self._progress(t0, bound)
         try:
             while True:
@@ -212,7 +221,7 @@ class PropagationService:
                     break
                 # a wrap-around of an angle, not a real crossing: continue past it
                 run = prop.start(out.t, out.states, out.masses, thrust=thrust, mass_limits=limits, srp=srp,
-                                 stm=tangent is not None, sensitivities=sens)
+                                 stm=tangent is not None, sensitivities=sens, drag=drag)
             if tangent is not None:
                 tangent.propagated(run, out, None if out.fired is None else events[out.fired], setup.central,
                                    t0, *start)

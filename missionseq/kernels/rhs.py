@@ -17,7 +17,7 @@ cheb_seg     float                       segment length, s
 thr          float64[nthr, NTHR]         active thrusters (columns ``T_*`` below)
 wr, wv       float64[nb, 3]              work space for body positions / velocities
 wk           float64[NWORK]              scratch space of the right-hand side
-ext          tuple or None               central-body harmonics and SRP (``X_*`` indices)
+ext          tuple or None               central-body harmonics, SRP, drag (``X_*`` indices)
 ===========  ==========================  ====================================================
 
 State layout: for ``nsc`` spacecraft the flat state holds ``nd`` numbers per spacecraft,
@@ -37,7 +37,7 @@ each sensitivity column ``s = d[r v m]/dp``::
 
     s_r' = s_v,   s_v' = (G + Tr) s_r + Tv s_v + (da/dm) s_m + da/dp,   s_m' = d(dm/dt)/dp = 0
 
-with ``da/dm = -(a_thrust + a_srp)/m``, ``s(t0) = e_m`` for the initial mass and 0 for the thrust
+with ``da/dm = -(a_thrust + a_srp + a_drag)/m``, ``s(t0) = e_m`` for the initial mass and 0 for the thrust
 parameters. For thruster k (applied thrust ``F_k``, ``F_k = sf * Fs_k``, unit direction
 ``u = d/|d|`` of the raw components ``d`` in its axes ``R(r, v)``): ``da/dsf = Fs_k R u / m`` and
 ``da/dd_q = F_k R (e_q - u u_q) / (m |d|)``. The mass flow depends on neither (GMAT's
@@ -51,6 +51,7 @@ import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
+from missionseq.kernels.drag import drag_accel, exponential_density, geodetic, msis_density, utc_day
 from missionseq.kernels.gravity import harmonic_accel
 from missionseq.kernels.orientation import earth_rotation, moon_rotation
 from missionseq.kernels.srp import conical_shadow_fraction, srp_accel
@@ -255,8 +256,17 @@ X_GRAV, X_C, X_S, X_GMU, X_GR, X_GDEG, X_GORD, X_ROT = 0, 1, 2, 3, 4, 5, 6, 7
 X_ECOEF, X_ET0, X_ESEG, X_LEAP, X_TTMU, X_MCOEF, X_MT0, X_MSEG = 8, 9, 10, 11, 12, 13, 14, 15
 X_SRP, X_FLUX, X_AU, X_SUN, X_SHTAB, X_SHRAD, X_SCSRP, X_RSUN = 16, 17, 18, 19, 20, 21, 22, 23
 X_EA, X_ROTM, X_ROTD, X_DADR, X_T1, X_T2, X_T3, X_T4, X_T5 = 24, 25, 26, 27, 28, 29, 30, 31, 32
+# drag: model code, parameters (``DP_*``), per-spacecraft (Cd, area m^2), NRLMSISE-00 work arrays
+X_DRAG, X_DRAGP, X_SCDRAG, X_MWI, X_MWF, X_MWAP, X_MWD, X_MWT = 33, 34, 35, 36, 37, 38, 39, 40
 ROT_EARTH = 1
 ROT_MOON = 2
+DRAG_EXPONENTIAL = 1
+DRAG_MSIS = 2
+#: ``ext[X_DRAGP]`` entries: fluxes, body shape, and the per-epoch UTC day / angular velocity
+DP_F107, DP_F107A, DP_AP, DP_RADIUS, DP_FLAT, DP_DOY, DP_SOD, DP_W = 0, 1, 2, 3, 4, 5, 6, 7
+NDRAGP = 10
+#: position step (km) of the density gradient's central differences (variational equations)
+DRAG_FD_KM = 0.1
 
 
 @njit(cache=True, _nrt=True)
@@ -273,11 +283,125 @@ def _body_rotation(t, ext):
         moon_rotation(ext[X_MCOEF], ext[X_MT0], ext[X_MSEG], t, ext[X_ROTM], ext[X_ROTD])
 
 
+@njit(cache=True, error_model="numpy")
+def _drag_density(ext, px, py, pz):
+    """Atmospheric density (kg/m^3) at the inertial position (px, py, pz) km (rotation and UTC day
+    of the epoch prepared by :func:`_drag_prepare`)."""
+    Rm = ext[X_ROTM]
+    dp = ext[X_DRAGP]
+    rbf = ext[X_T4]
+    for i in range(3):
+        rbf[i] = Rm[i, 0] * px + Rm[i, 1] * py + Rm[i, 2] * pz
+    h, lat, lon = geodetic(rbf, dp[DP_RADIUS], dp[DP_FLAT])
+    if ext[X_DRAG] == DRAG_EXPONENTIAL:
+        return exponential_density(h)
+    return msis_density(int(dp[DP_DOY]), dp[DP_SOD], h, math.degrees(lat), math.degrees(lon), dp[DP_F107A],
+                        dp[DP_F107], dp[DP_AP], ext[X_MWI], ext[X_MWF], ext[X_MWAP], ext[X_MWD], ext[X_MWT])
+
+
+@njit(cache=True, error_model="numpy")
+def _drag_prepare(t, ext):
+    """Per-epoch drag set-up: the UTC day of the epoch (TDB - TT, below 2 ms, neglected) and the
+    body's angular velocity ``w = R^T axial(-Rdot R^T)`` (inertial axes, GMAT's
+    ``BuildAngularVelocity``). Needs the rotation of :func:`_body_rotation` at ``t``."""
+    dp = ext[X_DRAGP]
+    leap_t = ext[X_LEAP]
+    k = 0
+    for j in range(leap_t.shape[0]):
+        if leap_t[j] <= t:
+            k = j
+    doy, sod = utc_day(t - ext[X_TTMU][k])
+    dp[DP_DOY] = doy
+    dp[DP_SOD] = sod
+    R = ext[X_ROTM]
+    Rd = ext[X_ROTD]
+    S = ext[X_DADR]
+    for i in range(3):
+        for j in range(3):
+            S[i, j] = -(Rd[i, 0] * R[j, 0] + Rd[i, 1] * R[j, 1] + Rd[i, 2] * R[j, 2])
+    w0 = S[2, 1]
+    w1 = S[0, 2]
+    w2 = S[1, 0]
+    for i in range(3):
+        dp[DP_W + i] = R[0, i] * w0 + R[1, i] * w1 + R[2, i] * w2
+
+
+@njit(cache=True, error_model="numpy")
+def _drag_add(s, y, o, ext, want_stm, wk, ea):
+    """Add spacecraft ``s``'s drag acceleration to ``ea``; with ``want_stm`` its partials to the
+    gradient ``wk[G0:G0+9]`` (d a / d r: the relative velocity's ``-w x`` and the density
+    gradient, by central differences of ``DRAG_FD_KM``) and to ``wk[TR0+9:TR0+18]`` (d a / d v)."""
+    dp = ext[X_DRAGP]
+    w = dp[DP_W:DP_W + 3]
+    r = ext[X_T1]
+    v = ext[X_T3]
+    a = ext[X_T2]
+    for i in range(3):
+        r[i] = y[o + i]
+        v[i] = y[o + 3 + i]
+    rho = _drag_density(ext, r[0], r[1], r[2])
+    sc = ext[X_SCDRAG]
+    m = y[o + 6]
+    vm = drag_accel(r, v, w, rho, sc[s, 0], sc[s, 1], m, a)
+    for i in range(3):
+        ea[i] += a[i]
+    if not want_stm or vm <= 0.0 or rho <= 0.0:
+        return
+    f = -0.5e3 * sc[s, 0] * sc[s, 1] / m * rho
+    vr0 = v[0] - (w[1] * r[2] - w[2] * r[1])
+    vr1 = v[1] - (w[2] * r[0] - w[0] * r[2])
+    vr2 = v[2] - (w[0] * r[1] - w[1] * r[0])
+    a0, a1, a2 = a[0], a[1], a[2]
+    # d a / d v = f (|vr| I + vr vr^T / |vr|)
+    dv = ext[X_DADR]
+    dv[0, 0] = f * (vm + vr0 * vr0 / vm)
+    dv[0, 1] = f * vr0 * vr1 / vm
+    dv[0, 2] = f * vr0 * vr2 / vm
+    dv[1, 1] = f * (vm + vr1 * vr1 / vm)
+    dv[1, 2] = f * vr1 * vr2 / vm
+    dv[2, 2] = f * (vm + vr2 * vr2 / vm)
+    dv[1, 0] = dv[0, 1]
+    dv[2, 0] = dv[0, 2]
+    dv[2, 1] = dv[1, 2]
+    # density gradient by central differences
+    g0 = 0.0
+    g1 = 0.0
+    g2 = 0.0
+    hs = DRAG_FD_KM
+    for j in range(3):
+        r[j] += hs
+        rp = _drag_density(ext, r[0], r[1], r[2])
+        r[j] -= 2.0 * hs
+        rm = _drag_density(ext, r[0], r[1], r[2])
+        r[j] += hs
+        gj = (rp - rm) / (2.0 * hs)
+        if j == 0:
+            g0 = gj
+        elif j == 1:
+            g1 = gj
+        else:
+            g2 = gj
+    # [w x] (d vr / d r = -[w x])
+    wx00, wx01, wx02 = 0.0, -w[2], w[1]
+    wx10, wx11, wx12 = w[2], 0.0, -w[0]
+    wx20, wx21, wx22 = -w[1], w[0], 0.0
+    for i in range(3):
+        ai = a0 if i == 0 else (a1 if i == 1 else a2)
+        for j in range(3):
+            wk[TR0 + 9 + 3 * i + j] += dv[i, j]
+            c0 = wx00 if j == 0 else (wx01 if j == 1 else wx02)
+            c1 = wx10 if j == 0 else (wx11 if j == 1 else wx12)
+            c2 = wx20 if j == 0 else (wx21 if j == 1 else wx22)
+            gj = g0 if j == 0 else (g1 if j == 1 else g2)
+            wk[G0 + 3 * i + j] += ai / rho * gj - (dv[i, 0] * c0 + dv[i, 1] * c1 + dv[i, 2] * c2)
+
+
 @njit(cache=True, _nrt=True, error_model="numpy")
-def _ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
-    """Harmonic and SRP accelerations of spacecraft ``s`` into ext[X_EA]; their partials are
-    added to the gravity gradient ``wk[G0:G0+9]`` when ``want_stm``. (Reference counting on
-    explicitly, as in :func:`_body_rotation`: the harmonics kernel allocates.)"""
+def _ext_accel(s, y, o, wr, ext, grav_on, srp_on, drag_on, want_stm, wk):
+    """Harmonic, SRP and drag accelerations of spacecraft ``s`` into ext[X_EA]; their partials are
+    added to the gravity gradient ``wk[G0:G0+9]`` (drag's velocity partials to
+    ``wk[TR0+9:TR0+18]``) when ``want_stm``. (Reference counting on explicitly, as in
+    :func:`_body_rotation`: the harmonics kernel allocates.)"""
     ea = ext[X_EA]
     ea[0] = 0.0
     ea[1] = 0.0
@@ -333,19 +457,21 @@ def _ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
                 for i in range(3):
                     for j in range(3):
                         wk[G0 + 3 * i + j] += D[i, j]
+    if drag_on:
+        _drag_add(s, y, o, ext, want_stm, wk, ea)
 
 
 def ext_prepare(t, ext):
-    """Per-epoch set-up of the ``ext`` terms; returns ``(grav_on, srp_on)``.
+    """Per-epoch set-up of the ``ext`` terms; returns ``(grav_on, srp_on, drag_on)``.
 
-    Compiled by type: with ``ext = None`` (no harmonics, no SRP) it is the constant
-    ``(False, False)`` and the extra terms vanish from the compiled right-hand side.
+    Compiled by type: with ``ext = None`` (no harmonics, no SRP, no drag) it is the constant
+    ``(False, False, False)`` and the extra terms vanish from the compiled right-hand side.
     """
     raise NotImplementedError("only callable from compiled code")
 
 
-def ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
-    """Harmonic + SRP acceleration (km/s^2) of spacecraft ``s`` as three floats (see
+def ext_accel(s, y, o, wr, ext, grav_on, srp_on, drag_on, want_stm, wk):
+    """Harmonic + SRP + drag acceleration (km/s^2) of spacecraft ``s`` as three floats (see
     :func:`_ext_accel`); zero when ``ext`` is None."""
     raise NotImplementedError("only callable from compiled code")
 
@@ -354,37 +480,42 @@ def ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
 def _ol_ext_prepare(t, ext):
     if isinstance(ext, types.NoneType):
         def impl(t, ext):
-            return False, False
+            return False, False, False
     else:
         def impl(t, ext):
             grav_on = ext[X_GRAV] > 0
             srp_on = ext[X_SRP] > 0
-            if grav_on:
+            drag_on = ext[X_DRAG] > 0
+            if grav_on or drag_on:
                 _body_rotation(t, ext)
-            return grav_on, srp_on
+            if drag_on:
+                _drag_prepare(t, ext)
+            return grav_on, srp_on, drag_on
     return impl
 
 
 @overload(ext_accel, jit_options={"cache": True})
-def _ol_ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
+def _ol_ext_accel(s, y, o, wr, ext, grav_on, srp_on, drag_on, want_stm, wk):
     if isinstance(ext, types.NoneType):
-        def impl(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
+        def impl(s, y, o, wr, ext, grav_on, srp_on, drag_on, want_stm, wk):
             return 0.0, 0.0, 0.0
     else:
-        def impl(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk):
-            _ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk)
+        def impl(s, y, o, wr, ext, grav_on, srp_on, drag_on, want_stm, wk):
+            _ext_accel(s, y, o, wr, ext, grav_on, srp_on, drag_on, want_stm, wk)
             ea = ext[X_EA]
             return ea[0], ea[1], ea[2]
     return impl
 
 
 def empty_ext(nsc: int = 1) -> tuple:
-    """An ``ext`` tuple with harmonics and SRP off (the array shapes fix numba's types)."""
+    """An ``ext`` tuple with harmonics, SRP and drag off (the array shapes fix numba's types)."""
     return (0, np.zeros((1, 1)), np.zeros((1, 1)), 0.0, 1.0, 0, 0, 0,
             np.zeros((1, 1, 3, 1)), 0.0, 1.0, np.full(1, -np.inf), np.zeros(1), np.zeros((1, 3, 1)), 0.0, 1.0,
             0, 0.0, 1.0, 0, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((max(nsc, 1), 2)), 0.0,
             np.zeros(3), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3),
-            np.zeros(3), np.zeros(3), np.zeros(3))
+            np.zeros(3), np.zeros(3), np.zeros(3),
+            0, np.zeros(NDRAGP), np.zeros((max(nsc, 1), 2)), np.zeros(2, np.int32), np.zeros(8, np.float32),
+            np.zeros(7, np.float32), np.zeros(9, np.float32), np.zeros(2, np.float32))
 
 
 @njit(cache=True)
@@ -417,7 +548,7 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
             _bodies_eval(t, cheb, cheb_t0, cheb_seg, wr, wv, False)
     want_stm = nd >= ND_STM
     npar = (nd - ND_STM) // NS_COL if want_stm else 0
-    grav_on, srp_on = ext_prepare(t, ext)
+    grav_on, srp_on, drag_on = ext_prepare(t, ext)
     for s in range(nsc):
         o = s * nd
         x = y[o]
@@ -469,18 +600,18 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
             wk[G0 + 7] = wk[G0 + 5]
             for q in range(18):
                 wk[TR0 + q] = 0.0  # thrust partials Tr (9) and Tv (9)
-        if grav_on or srp_on:
-            ex, ey, ez = ext_accel(s, y, o, wr, ext, grav_on, srp_on, want_stm, wk)
+        if grav_on or srp_on or drag_on:
+            ex, ey, ez = ext_accel(s, y, o, wr, ext, grav_on, srp_on, drag_on, want_stm, wk)
             ax += ex
             ay += ey
             az += ez
         if npar > 0:
-            # d a / d m = -(a_thrust + a_srp) / m (the thrust part is added below)
+            # d a / d m = -(a_thrust + a_srp + a_drag) / m (the thrust part is added below)
             wk[AM0] = 0.0
             wk[AM0 + 1] = 0.0
             wk[AM0 + 2] = 0.0
-            if srp_on:
-                ex, ey, ez = ext_accel(s, y, o, wr, ext, False, srp_on, False, wk)
+            if srp_on or drag_on:
+                ex, ey, ez = ext_accel(s, y, o, wr, ext, False, srp_on, drag_on, False, wk)
                 wk[AM0] = -ex / y[o + 6]
                 wk[AM0 + 1] = -ey / y[o + 6]
                 wk[AM0 + 2] = -ez / y[o + 6]
@@ -520,9 +651,9 @@ def rhs_core(t, y, dy, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, th
                     _thrust_accel(s, xs, m, thr, wr, wv, tmp, tmp2)
                     xs[j] = xj
                     base = TR0 + j if j < 3 else TR0 + 9 + (j - 3)
-                    wk[base + 0] = (ap0 - tmp[0]) / (2.0 * hstep)
-                    wk[base + 3] = (ap1 - tmp[1]) / (2.0 * hstep)
-                    wk[base + 6] = (ap2 - tmp[2]) / (2.0 * hstep)
+                    wk[base + 0] += (ap0 - tmp[0]) / (2.0 * hstep)  # (+=: drag's partials are there)
+                    wk[base + 3] += (ap1 - tmp[1]) / (2.0 * hstep)
+                    wk[base + 6] += (ap2 - tmp[2]) / (2.0 * hstep)
         dy[o] = y[o + 3]
         dy[o + 1] = y[o + 4]
         dy[o + 2] = y[o + 5]

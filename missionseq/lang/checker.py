@@ -25,7 +25,7 @@ E114    command the engine cannot execute
 E115    stopping condition problem (no value; spacecraft not propagated)
 E116    bad ``Create Array`` dimensions / index
 E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis`` (no measurements, propagator, span, error model or noise)
-E118    a value that needs physics missionseq does not model (drag, tides, relativity, user forces, blow-down)
+E118    a value that needs physics missionseq does not model (Jacchia-Roberts drag, tides, relativity, user forces, blow-down)
 W201    unknown resource type (accepted, ignored)
 W202    GUI-only field (ignored)
 W203    plot-only command (ignored)
@@ -36,6 +36,7 @@ W207    a real GMAT field missionseq does not model (attitude, estimation, mass 
 W208    the script has no mission sequence: a run executes nothing
 W209    a power system: only InitialMaxPower is modelled
 W210    a thruster with several tanks: fuel drawn in list order, not by MixRatio
+W211    drag: MSISE90 computed with NRLMSISE-00; space-weather files not read (constant fluxes used)
 ======  =====================================================================
 """
 from __future__ import annotations
@@ -166,6 +167,7 @@ class _Checker:
         self._collect_hardware()
         self._check_epochs()
         self._check_tank_lists()
+        self._check_drag()
         for name in [n for n, o in self.objects.items() if o.type_name == "Formation"]:
             for path, value, _span in self.assignments.get(name, []):
                 if path == ("Add",):
@@ -219,6 +221,33 @@ class _Checker:
                                       "from them in the order listed (each until empty), not split by MixRatio as "
                                       "GMAT does; the total mass and the trajectory are the same, the tanks' "
                                       "FuelMass differ", tanks[-1].span)
+
+    def _check_drag(self) -> None:
+        """Drag settings computed otherwise than GMAT would (W211): MSISE90 is NRLMSISE-00 here, and
+        space-weather files are not read (the constant F107, F107A and MagneticIndex are used)."""
+        files = ("CSSISpaceWeatherFile", "SchattenFile")
+        for name, assigns in self.assignments.items():
+            if self.objects[name].type_name != "ForceModel":
+                continue
+            last = {path: (v, sp) for path, v, sp in assigns}
+            model = last.get(("Drag", "AtmosphereModel"))
+            text = self._bare_name(model[0]) if model is not None else None
+            if text is None or text.lower() == "none":
+                continue
+            if text.lower() == "msise90":
+                self.bag.warn("W211", f"{name}.Drag.AtmosphereModel = MSISE90 is computed with NRLMSISE-00 (the "
+                                      "Fortran model of the pymsis package; missionseq has no MSIS-86/90), "
+                                      "densities differ by a few per cent", model[1])
+            weather = [f for f in ("HistoricWeatherSource", "PredictedWeatherSource")
+                       if ("Drag", f) in last and (self._bare_name(last[("Drag", f)][0]) or "").lower()
+                       not in ("constantfluxandgeomag", "")]
+            weather += [f for f in files if ("Drag", f) in last and not weather]
+            if weather:
+                vals = {f: self._literal_number(last[("Drag", f)][0]) if ("Drag", f) in last else d
+                        for f, d in (("F107", 150.0), ("F107A", 150.0), ("MagneticIndex", 3.0))}
+                shown = ", ".join(f"{f} = {v:g}" if v is not None else f for f, v in vals.items())
+                self.bag.warn("W211", f"{name}: space-weather files are not read; drag uses the constant "
+                                      f"{shown}", last[("Drag", weather[0])][1])
 
     def _epoch_literal(self, ref: ParamRef | None, value: A.Expr | None) -> None:
         """A literal given to an epoch parameter in the mission (``Sat.UTCGregorian = '...'``, a stop)."""

@@ -112,9 +112,9 @@ class Propagator:
         self.table = table
         self._table_bodies = tuple(table.bodies) if table is not None else ()
         self.orientation = None
-        if fm.gravity is not None:
+        if fm.gravity is not None or fm.drag is not None:
             if t_span is None:
-                raise ValueError("harmonic gravity needs a t_span (for the orientation table)")
+                raise ValueError("harmonic gravity and drag need a t_span (for the orientation table)")
             from missionseq.kernels.orientation import EarthOrientationTable, MoonOrientationTable
             if fm.central_body == "Earth":
                 self.orientation = EarthOrientationTable.build(self.t_span[0], self.t_span[1])
@@ -126,23 +126,27 @@ class Propagator:
         self._tab = (np.ascontiguousarray(a), b, e, c, order)
         self._err_ctrl = ERROR_CONTROL[fm.error_control]
         self._models: dict = {}
-        self._base_model = self.model(None, 1, np.ones((1, 2)))
+        self._base_model = self.model(None, 1, np.ones((1, 2)), drag=np.ones((1, 2)))
 
     # ----------------------------------------------------------------------------------------
     def model(self, thrust: Sequence[Sequence[ThrustSpec] | None] | None, nsc: int,
-              srp: np.ndarray | None = None, sens_cols: Sequence[dict[str, int]] | None = None) -> tuple:
+              srp: np.ndarray | None = None, sens_cols: Sequence[dict[str, int]] | None = None,
+              drag: np.ndarray | None = None) -> tuple:
         """Kernel model tuple for ``nsc`` spacecraft with the thrusters ``thrust`` (one list per
-        spacecraft) and SRP parameters ``srp`` (nsc, 2): Cr and area (m^2); ``sens_cols`` maps
-        thruster keys to sensitivity columns (see :func:`missionseq.dynamics.forces.thrust_table`)."""
+        spacecraft), SRP parameters ``srp`` (nsc, 2): Cr and area (m^2), and drag parameters
+        ``drag`` (nsc, 2): Cd and area (m^2); ``sens_cols`` maps thruster keys to sensitivity
+        columns (see :func:`missionseq.dynamics.forces.thrust_table`)."""
         fm = self.spec.force_model
         if fm.srp is not None and srp is None:
             raise ValueError("the force model has SRP: give each spacecraft's (Cr, area_m2) as srp=")
-        key = self._model_key(thrust, nsc, srp, sens_cols)
+        if fm.drag is not None and drag is None:
+            raise ValueError("the force model has drag: give each spacecraft's (Cd, area_m2) as drag=")
+        key = self._model_key(thrust, nsc, srp, sens_cols, drag)
         cached = self._models.get(key) if key is not None else None
         if cached is not None:
             return cached
         thr = thrust_table(thrust, nsc, self._table_bodies, fm.central_body, sens_cols)
-        m = build_model(fm, self.table, thr, self.orientation, srp, nsc)
+        m = build_model(fm, self.table, thr, self.orientation, srp, nsc, drag)
         if key is not None and len(self._models) < 64:
             # the tuple's work arrays are scratch of one integration call: runs of one process
             # share a cached model safely (they integrate one at a time)
@@ -150,7 +154,7 @@ class Propagator:
         return m
 
     @staticmethod
-    def _model_key(thrust, nsc: int, srp, sens_cols):
+    def _model_key(thrust, nsc: int, srp, sens_cols, drag=None):
         """Cache key of a kernel model, or None when the inputs are not plainly hashable."""
         if sens_cols is not None:
             return None
@@ -159,7 +163,8 @@ class Propagator:
             hash(thr)
         except TypeError:
             return None
-        return (thr, nsc, None if srp is None else np.asarray(srp, dtype=float).tobytes())
+        return (thr, nsc, None if srp is None else np.asarray(srp, dtype=float).tobytes(),
+                None if drag is None else np.asarray(drag, dtype=float).tobytes())
 
     def body_states(self, body: str, t: np.ndarray) -> np.ndarray:
         """States (k, 6) of ``body`` relative to the central body at epochs ``t`` (k,)."""
@@ -178,7 +183,7 @@ class Propagator:
     def start(self, t0: float, states: np.ndarray, masses: np.ndarray | None = None,
               thrust: Sequence[Sequence[ThrustSpec] | None] | None = None, stm: bool = False,
               mass_limits: np.ndarray | None = None, srp: np.ndarray | None = None,
-              sensitivities: Sequence[Sequence[str]] | None = None) -> "Run":
+              sensitivities: Sequence[Sequence[str]] | None = None, drag: np.ndarray | None = None) -> "Run":
         """Start a run of ``n`` spacecraft at ``t0`` (TDB s).
 
         Parameters
@@ -197,6 +202,8 @@ class Propagator:
             stay positive (``-inf`` disables the check).
         srp : (n, 2), optional
             Cr and SRP area (m^2) of each spacecraft (needed when the force model has SRP).
+        drag : (n, 2), optional
+            Cd and drag area (m^2) of each spacecraft (needed when the force model has drag).
         sensitivities : list (per spacecraft) of lists of thruster keys, optional
             Also propagate ``d [r v m] / d p`` (implies ``stm``) for the parameters ``p``: the
             mass at ``t0`` (column 0, :data:`SENS_INITIAL_MASS`) and, per listed key, the
@@ -225,13 +232,13 @@ class Propagator:
         y[:, :6] = states
         y[:, 6] = masses
         lim = np.zeros(n) if mass_limits is None else np.asarray(mass_limits, float).reshape(n)
-        run = Run(self, float(t0), y.reshape(-1), n, nd, thrust, lim, srp, keys)
+        run = Run(self, float(t0), y.reshape(-1), n, nd, thrust, lim, srp, keys, drag)
         run.reset_stm()
         return run
 
     def propagate_many(self, t0: float, states: np.ndarray, t1: float, masses: np.ndarray | None = None,
                        thrust: Sequence[ThrustSpec] | None = None, stm: bool = False,
-                       srp: tuple[float, float] | None = None
+                       srp: tuple[float, float] | None = None, drag: tuple[float, float] | None = None
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """Propagate many independent single-spacecraft states (m, 6) from ``t0`` to ``t1`` in one
         compiled call (sigma points, samples, finite-difference columns). Each trajectory has its
@@ -249,7 +256,8 @@ class Propagator:
         ys[:, 6] = 1.0 if masses is None else np.asarray(masses, float)
         if stm:
             ys[:, 7:] = np.eye(6).reshape(36)
-        model = self.model([thrust] if thrust else None, 1, None if srp is None else np.array([srp], float))
+        model = self.model([thrust] if thrust else None, 1, None if srp is None else np.array([srp], float),
+                           drag=None if drag is None else np.array([drag], float))
         ig = self.spec.integrator
         a, b, e, c, order = self._tab
         st = _k.integrate_batch(a, b, e, c, order, float(t0), ys, ig.initial_step, float(t1), nd, model,
@@ -267,7 +275,8 @@ class Run:
 
     def __init__(self, prop: Propagator, t: float, y: np.ndarray, n: int, nd: int,
                  thrust: Sequence[Sequence[ThrustSpec] | None] | None, mass_limits: np.ndarray,
-                 srp: np.ndarray | None = None, sens_keys: Sequence[Sequence[str]] | None = None) -> None:
+                 srp: np.ndarray | None = None, sens_keys: Sequence[Sequence[str]] | None = None,
+                 drag: np.ndarray | None = None) -> None:
         self.prop = prop
         self.t = t
         self.y = y
@@ -276,6 +285,7 @@ class Run:
         self.h = prop.spec.integrator.initial_step
         self.mass_limits = mass_limits
         self.srp = None if srp is None else np.asarray(srp, float).reshape(n, 2)
+        self.drag = None if drag is None else np.asarray(drag, float).reshape(n, 2)
         self.npar = (nd - ND_STM) // NS_COL if nd > ND_STM else 0
         self.sens_keys = [list(k) for k in sens_keys] if sens_keys is not None else None
         self._sens_cols = ([{k: 1 + NPAR_THRUSTER * i for i, k in enumerate(ks)} for ks in self.sens_keys]
@@ -325,7 +335,7 @@ class Run:
     def set_thrust(self, thrust: Sequence[Sequence[ThrustSpec] | None] | None) -> None:
         """Switch the active thrusters (BeginFiniteBurn / EndFiniteBurn between advances)."""
         self.thrust = thrust
-        self.model = self.prop.model(thrust, self.n, self.srp, self._sens_cols)
+        self.model = self.prop.model(thrust, self.n, self.srp, self._sens_cols, self.drag)
 
     def set_states(self, states: np.ndarray | None = None, masses: np.ndarray | None = None) -> None:
         """Overwrite states (n, 6) and/or masses (n,) (an impulsive burn, a solver variable)."""

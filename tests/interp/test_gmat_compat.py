@@ -113,12 +113,15 @@ def test_a_misspelled_function_is_still_an_error():
     assert [d.code for d in exc.value.diagnostics] == ["E112"]
 
 
-def test_gmat_drag_settings_load_with_a_warning():
-    text = ("Create ForceModel FM;\nFM.Drag.AtmosphereModel = None;\n"
-            "FM.Drag.HistoricWeatherSource = 'ConstantFluxAndGeoMag';\nFM.Drag.CSSISpaceWeatherFile = 'x.txt';\n"
-            "BeginMissionSequence;\n")
-    checked = check(parse_text(text, "drag.mission"))
-    assert [d.code for d in checked.warnings].count("W207") == 2
+def test_gmat_drag_settings_load_and_warn_what_is_not_read():
+    weather = ("FM.Drag.HistoricWeatherSource = 'CSSISpaceWeatherFile';\nFM.Drag.CSSISpaceWeatherFile = 'x.txt';\n"
+               "FM.Drag.F107 = 120;\nBeginMissionSequence;\n")
+    off = check(parse_text("Create ForceModel FM;\nFM.Drag.AtmosphereModel = None;\n" + weather, "drag.mission"))
+    assert [d.code for d in off.warnings if d.code != "W208"] == []  # no drag: they change nothing (GMAT too)
+    on = check(parse_text("Create ForceModel FM;\nFM.Drag.AtmosphereModel = MSISE90;\n" + weather, "drag.mission"))
+    w = [d for d in on.warnings if d.code == "W211"]
+    assert len(w) == 2 and "NRLMSISE-00" in w[0].message and w[0].span.line == 2
+    assert "constant F107 = 120, F107A = 150, MagneticIndex = 3" in w[1].message and w[1].span.line == 3
 
 
 def test_epoch_and_dateformat_in_the_mission_sequence(tmp_path):
@@ -281,9 +284,9 @@ Propagate P(Sat) {{Sat.ElapsedSecs = 600}}
     assert np.allclose(rows[-1, 1:] / scale, result["spacecraft"]["Sat"]["state"], rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("model", ["MSISE90", "JacchiaRoberts", "Exponential"])
+@pytest.mark.parametrize("model", ["JacchiaRoberts", "MarsGRAM2005"])
 def test_a_gmat_atmosphere_model_is_refused_not_silently_dropped(model):
-    # GMAT turns drag on with FM.Drag.AtmosphereModel; missionseq does not model drag
+    # GMAT turns drag on with FM.Drag.AtmosphereModel; missionseq models Exponential and MSIS only
     from missionseq.lang.diagnostics import ScriptError
 
     with pytest.raises(ScriptError) as e:

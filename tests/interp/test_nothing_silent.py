@@ -192,8 +192,8 @@ def test_report_rows_during_a_finite_burn_hold_the_mass_at_their_own_epoch(tmp_p
 
 # ---------------------------------------------------------------- item 3: physics named and not applied
 @pytest.mark.parametrize("line, col_of", [
-    ("FM.Drag.AtmosphereModel = Exponential", "Exponential"),
-    ("FM.Drag.AtmosphereModel = MSISE90", "MSISE90"),
+    ("FM.Drag.AtmosphereModel = JacchiaRoberts", "JacchiaRoberts"),
+    ("FM.Drag.AtmosphereModel = MarsGRAM2005", "MarsGRAM2005"),
     ("FM.Drag = JacchiaRoberts", "JacchiaRoberts"),
     ("FM.RelativisticCorrection = On", "On"),
     ("FM.GravityField.Earth.TideModel = SolidAndPole", "SolidAndPole"),
@@ -202,7 +202,8 @@ def test_report_rows_during_a_finite_burn_hold_the_mass_at_their_own_epoch(tmp_p
 ])
 def test_a_force_the_engine_does_not_model_is_a_positioned_error(line, col_of):
     # main: FM.Drag.AtmosphereModel accepted any value; a 1-day LEO run with Exponential ended on the
-    # state of a run with None (drag silently left out); the other settings were ignored the same way
+    # state of a run with None (drag silently left out); the other settings were ignored the same way.
+    # (Exponential, MSISE90 and NRLMSISE00 are modelled now: tests/propagation/test_drag.py)
     text = ("Create Spacecraft Sat\nCreate ChemicalTank Tank\nCreate ForceModel FM\nFM.PointMasses = {Earth}\n"
             f"{line}\nCreate Propagator P\nP.FM = FM\nBeginMissionSequence\nPropagate P(Sat) {{Sat.ElapsedDays = 1}}\n")
     with pytest.raises(ScriptError) as err:
@@ -221,11 +222,12 @@ def test_the_settings_that_leave_the_physics_unchanged_still_load(line):
     check(parse_text(text, "ok.mission"))
 
 
-def test_space_weather_fields_and_power_systems_warn_that_they_are_not_modelled():
+def test_space_weather_fields_are_modelled_and_power_systems_warn():
+    # F107 and MagneticIndex are the drag model's constant fluxes (used when drag is on)
     text = ("Create ForceModel FM\nFM.Drag.F107 = 150\nFM.Drag.MagneticIndex = 3\nCreate SolarPowerSystem SPS\n"
             "BeginMissionSequence\n")
     codes = [d.code for d in check(parse_text(text, "w.mission")).warnings]
-    assert codes.count("W207") == 2 and codes.count("W209") == 1
+    assert codes.count("W207") == 0 and codes.count("W209") == 1
 
 
 # ---------------------------------------------------------------- item 11: memory of long propagations
