@@ -13,7 +13,9 @@ under it, sub-folders included, is checked in this process with :func:`missionse
 temporary folder, working folder the script's) and kills it after ``--timeout`` seconds; when the
 checkout has ``application/data``, the runs get ``MISSIONSEQ_GMAT_DATA`` pointing there, so gravity
 potential files are read from GMAT's own copies; ``application/userfunctions/gmat`` becomes
-``MISSIONSEQ_GMAT_FUNCTION_PATH`` (where GMAT functions are looked up) for checks and runs.
+``MISSIONSEQ_GMAT_FUNCTION_PATH`` (where GMAT functions are looked up) for checks and runs. The
+samples folder is the include path of every check and run (``--include-path``), so a sample may
+``#Include`` a file of a sibling folder (``'../SupportFiles/...'``), as GMAT's samples do.
 
 The table is written between the markers ``<!-- BEGIN GENERATED: samples -->`` and
 ``<!-- END GENERATED: samples -->`` of the output file (created if missing), so hand-written text
@@ -49,14 +51,14 @@ def samples_dir(path: Path) -> Path:
     raise SystemExit(f"error: no *.script files under {path} (expected PATH/application/samples)")
 
 
-def check_one(path: Path) -> dict:
+def check_one(path: Path, include: Path | None = None) -> dict:
     from missionseq.lang.checker import check
     from missionseq.lang.diagnostics import ScriptError
     from missionseq.lang.parser import parse_file
 
     t0 = time.perf_counter()
     try:
-        checked = check(parse_file(path))
+        checked = check(parse_file(path, [include] if include is not None else ()))
     except ScriptError as exc:
         errs = [{"code": d.code, "message": d.message, "line": d.span.line} for d in exc.diagnostics]
         return {"check": "error", "errors": errs, "warnings": len(exc.warnings),
@@ -68,10 +70,12 @@ def check_one(path: Path) -> dict:
             "warning_codes": sorted({w.code for w in checked.warnings}), "check_s": time.perf_counter() - t0}
 
 
-def run_one(path: Path, timeout: float, gmat_data: Path | None = None) -> dict:
+def run_one(path: Path, timeout: float, gmat_data: Path | None = None, include: Path | None = None) -> dict:
     with tempfile.TemporaryDirectory(prefix="gmat_sample_") as out:
         cmd = [sys.executable, "-c", "import sys; from missionseq.cli import main; sys.exit(main())",
                "run", str(path), "--out", out, "-q"]
+        if include is not None:
+            cmd += ["--include-path", str(include)]
         env = dict(os.environ)
         env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
         if gmat_data is not None and "MISSIONSEQ_GMAT_DATA" not in env:
@@ -167,9 +171,9 @@ def main(argv: list[str] | None = None) -> int:
     results: dict[str, dict] = {}
     for f in files:
         name = f.relative_to(base).as_posix()
-        r = check_one(f)
+        r = check_one(f, base)
         if args.run and r["check"] == "ok":
-            r.update(run_one(f, args.timeout, gmat_data))
+            r.update(run_one(f, args.timeout, gmat_data, base))
             print(f"{name}: {r['check']}, {r['run']} ({r['run_s']:.1f} s) {r.get('run_error', '')}", flush=True)
         results[name] = r
     ok = sum(r["check"] == "ok" for r in results.values())

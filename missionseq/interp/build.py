@@ -160,6 +160,7 @@ def initial_world(res: Resources, frames) -> World:
             thrusters=_hardware(res, name, ("ChemicalThruster", "ElectricThruster")),
             cr=float(v["Cr"]), cd=float(v["Cd"]), srp_area=float(v["SRPArea"]), drag_area=float(v["DragArea"]),
             covariance=None if cov is None else np.array(cov, dtype=float), date_format=fmt,
+            ephemeris_name=str(v.get("EphemerisName") or ""),
         )
     if problems:
         raise ScriptError(problems)
@@ -193,6 +194,9 @@ def initial_world(res: Resources, frames) -> World:
                     fields[(hardware_key(name, hw), k)] = own
     subs = {n: True for n in checked.of_type("ReportFile", "EphemerisFile", "XYPlot", "OrbitView")}
     world = World(sc, variables, arrays, strings, fields, subs)
+    # GMAT's ElapsedSecs/ElapsedDays parameters count from the epoch each spacecraft has when
+    # the run starts (TimeData's initial epoch); a Propagate's stopping condition from its own start
+    world.elapsed_origin = {n: s.epoch for n, s in sc.items()}
     # from now on spacecraft points follow the world (solver passes replace world.spacecraft)
     frames.bind_world(world)
     return world

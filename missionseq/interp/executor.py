@@ -69,6 +69,7 @@ class Executor:
         self.compiler = Compiler(res.checked, frames)
         self.outputs = outputs
         self.propagation = PropagationService(self)
+        self._elapsed_memo: dict = {}  # While block -> spacecraft whose elapsed time its condition reads
         self.handlers: dict[type, Callable] = {
             A.Assign: self._assign, A.Propagate: self.propagation.execute, A.Maneuver: self._maneuver,
             A.FiniteBurnToggle: self.propagation.toggle_finite_burn, A.Vary: self._vary, A.Achieve: self._achieve,
@@ -258,6 +259,10 @@ class Executor:
 
     def _while(self, s: A.WhileBlock) -> None:
         cond = self.compiler.cond(s.condition)
+        # GMAT (While::Execute) restarts the ElapsedSecs/ElapsedDays in a While condition when the
+        # loop is entered: they count from the spacecraft's epoch there
+        for owner in self._elapsed_owners(s):
+            self.world.elapsed_origin[owner] = self.world.spacecraft[owner].epoch
         n = 0
         tangent = self.ctx.tangent
         while (tangent is None or tangent.condition(s) is None) and cond(self.world):
@@ -265,6 +270,28 @@ class Executor:
             n += 1
             if n > 10_000_000:
                 raise RunError("R109", "While loop ran 10 million times; stopping", s.span)
+
+    def _elapsed_owners(self, s: A.WhileBlock) -> list[str]:
+        """Spacecraft whose ElapsedSecs/ElapsedDays the condition of ``s`` reads (memoised)."""
+        memo = self._elapsed_memo
+        if s not in memo:
+            import dataclasses
+
+            owners: list[str] = []
+
+            def walk(node) -> None:
+                ref = self.checked.refs.get(node) if isinstance(node, A.Name) else None
+                if ref is not None and ref.kind == "sc" and ref.name in ("ElapsedSecs", "ElapsedDays"):
+                    owners.append(ref.owner)
+                for f in dataclasses.fields(node):
+                    v = getattr(node, f.name)
+                    for item in (v if isinstance(v, tuple) else (v,)):
+                        if isinstance(item, A._Node):
+                            walk(item)
+
+            walk(s.condition)
+            memo[s] = sorted(set(owners))
+        return memo[s]
 
     def _for(self, s: A.ForBlock) -> None:
         start = self.scalar(s.start, "For start")

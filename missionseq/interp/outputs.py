@@ -167,8 +167,11 @@ class OutputManager:
             info = SPACECRAFT_PARAMETERS.get(name) if ref is not None and ref.kind == "sc" else None
             if info is not None and ref.owner in samples_rv:
                 if name in ("ElapsedSecs", "ElapsedDays"):
+                    from missionseq.time import tt_seconds  # A.1 (= TT) seconds, as GMAT counts them
+
                     origin = world.elapsed_origin.get(ref.owner, float(t[0]) if len(t) else 0.0)
-                    cols.append(list((t - origin) / (SECONDS_PER_DAY if name == "ElapsedDays" else 1.0)))
+                    secs = tt_seconds(t) - tt_seconds(origin)
+                    cols.append(list(secs / (SECONDS_PER_DAY if name == "ElapsedDays" else 1.0)))
                     continue
                 if name.endswith("ModJulian"):
                     cols.append(list(np.atleast_1d(from_tdb(t, name))))

@@ -83,16 +83,19 @@ def read(ref: ParamRef, world: World, frames: FrameService):
     name = ref.name
     if name in _CART and frames.is_internal(ref.dep):  # the internal frame: no transformation
         return float(sc.rv[_CART[name]])
-    if name == "ElapsedSecs":
-        return sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)
-    if name == "ElapsedDays":
-        return (sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)) / SECONDS_PER_DAY
+    if name in ("ElapsedSecs", "ElapsedDays"):  # A.1 (= TT) seconds, as GMAT counts them
+        from missionseq.time import tt_seconds
+
+        secs = tt_seconds(sc.epoch) - tt_seconds(world.elapsed_origin.get(ref.owner, sc.epoch))
+        return secs / SECONDS_PER_DAY if name == "ElapsedDays" else secs
     if name.endswith("ModJulian") or name.endswith("Gregorian"):
         return from_tdb(sc.epoch, name)
     if name == "Epoch":
         return from_tdb(sc.epoch, sc.date_format)
     if name == "DateFormat":
         return sc.date_format
+    if name == "EphemerisName":
+        return sc.ephemeris_name
     if name == "CurrA1MJD":
         return from_tdb(sc.epoch, "A1ModJulian")
     if name == "TotalMass":
@@ -151,6 +154,8 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
             raise RunError("R104", f"{ref.owner}.DateFormat cannot be {value!r}; choose one of "
                                    f"{', '.join(EPOCH_FORMATS)}")
         world.spacecraft[ref.owner].date_format = str(value)
+    elif k == "sc" and ref.name == "EphemerisName":
+        world.spacecraft[ref.owner].ephemeris_name = str(value)
     elif k == "sc" and ref.name == "Epoch":
         sc = world.spacecraft[ref.owner]
         write(ParamRef("sc", ref.owner, ref.owner_type, sc.date_format), value, world, frames)

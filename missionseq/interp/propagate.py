@@ -7,8 +7,9 @@ GMAT's semantics kept here:
   set; a ``Propagator`` without ``FM`` is an Earth point mass with RungeKutta89;
 - ``CentralBody = Earth; PointMasses = {Earth, Luna, Sun}`` lists the central body among the point
   masses (its gravity is the central term);
-- ``ElapsedSecs``/``ElapsedDays`` count from the start of this ``Propagate``; with ``BackProp`` a
-  positive value is taken as that much time backwards;
+- ``ElapsedSecs``/``ElapsedDays`` in a stopping condition count from the start of this
+  ``Propagate``, in A.1 (= TT) seconds as GMAT does; with ``BackProp`` a positive value is taken
+  as that much time backwards;
 - a parameter stop fires on the first crossing of its value after the start (a condition already
   met at the start does not stop the propagation at once).
 """
@@ -24,9 +25,10 @@ from missionseq.interp.params import SECONDS_PER_DAY, orbit_values
 from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import RunError
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
+from missionseq.propagation.ephemeris import EPHEMERIS_TYPES
 from missionseq.propagation.events import Event
 from missionseq.propagation.propagator import Propagator
-from missionseq.time import to_tdb
+from missionseq.time import tdb_from_tt_seconds, to_tdb, tt_seconds
 
 #: Propagation with only event stops is bounded so a condition that is never met ends clearly.
 MAX_EVENT_SPAN_S = 3650.0 * SECONDS_PER_DAY
@@ -42,6 +44,8 @@ class _PropSetup:
     spec: object
     central: str
     has_table: bool
+    #: an ephemeris propagator (Type CCSDS-OEM, STK, SPK, SPICESGP4): its type, else ""
+    ephemeris: str = ""
 
 
 class PropagationService:
@@ -56,6 +60,8 @@ class PropagationService:
         self._plans: dict[tuple, list[tuple]] = {}
         self._tank_names: dict[tuple, list[str]] = {}
         self._power: dict[str, float] = {}
+        #: ephemeris sources read: (type, spacecraft, EphemerisName) -> source
+        self._sources: dict[tuple, object] = {}
 
     # ---------------------------------------------------------------- specs
     def setup(self, prop_name: str) -> _PropSetup:
@@ -72,6 +78,8 @@ class PropagationService:
 
         res = self.ex.res
         pv = res.values[prop_name]
+        if str(pv["Type"]) in EPHEMERIS_TYPES:
+            return _PropSetup(None, str(pv.get("CentralBody") or "Earth"), False, str(pv["Type"]))
         fm_name = pv.get("FM")
         consts = {b: BodyConstants(b, c["mu"], c["radius"], c.get("flattening", 0.0))
                   for b, c in self.ex.frames.constants.items()}
@@ -174,17 +182,18 @@ class PropagationService:
         prop_name = s.groups[0].propagator
         names = [n for g in s.groups for sc in g.spacecraft for n in ex.checked.members(sc.parts[0])]
         sats = [ex.world.spacecraft[n] for n in names]
+        if self.setup(prop_name).ephemeris:
+            self._execute_ephemeris(s, prop_name, names, sats)
+            return
         t0 = sats[0].epoch
         if any(abs(sc.epoch - t0) > 1e-6 for sc in sats):
             raise RunError("R306", "spacecraft propagated together must be at the same epoch", s.span)
         direction = -1 if s.backprop else 1
         t_stop, events, checks = self._stops(s, names, t0, direction)
         setup = self.setup(prop_name)
-        for n in names:
-            ex.world.elapsed_origin[n] = t0
-        if t_stop is None and not events:
-            return  # GMAT: a Propagate without stopping conditions takes one step; we take none
-        bound = t_stop if t_stop is not None else t0 + direction * MAX_EVENT_SPAN_S
+        one_step = t_stop is None and not events  # GMAT: a Propagate without stopping condition takes one step
+        bound = t_stop if t_stop is not None else t0 + direction * (
+            2.0 * setup.spec.integrator.max_step if one_step else MAX_EVENT_SPAN_S)
         prop = self.propagator(prop_name, min(t0, bound), max(t0, bound))
         states = np.array([self._to_central(sc.rv, t0, setup.central) for sc in sats])
         masses = np.array([sc.total_mass for sc in sats])
@@ -203,7 +212,8 @@ class PropagationService:
             while True:
                 try:
                     out = run.advance(t_stop if t_stop is not None else bound, events, direction,
-                                      record=self._recording(names), progress=bar.set_time if bar else None)
+                                      record=self._recording(names), progress=bar.set_time if bar else None,
+                                      max_steps=1 if one_step else None)
                 except RunError as exc:
                     result = getattr(exc, "result", None)
                     if result is not None:
@@ -213,7 +223,7 @@ class PropagationService:
                 if tangent is not None:
                     tangent.segment(out.stm, out.sens)
                 if out.fired is None:
-                    if t_stop is None:
+                    if t_stop is None and not one_step:
                         raise RunError("R307", "no stopping condition was met within 10 years of propagation",
                                        s.span)
                     break
@@ -228,6 +238,91 @@ class PropagationService:
         finally:
             if bar:
                 bar.close()
+
+    # ---------------------------------------------------------------- ephemeris propagators
+    def _ephemeris_source(self, prop_name: str, name: str, kind: str, span):
+        from missionseq.interp.ephem_sources import load_source
+
+        sc = self.ex.world.spacecraft[name]
+        key = (kind, name, sc.ephemeris_name)
+        if key not in self._sources:
+            self._sources[key] = load_source(self.ex, name, kind, span)
+        return self._sources[key]
+
+    def _ephemeris_start(self, prop_name: str, sc, source, kind: str, span) -> float:
+        """GMAT's start epoch of an ephemeris propagation (EphemerisPropagator::Initialize): a
+        spacecraft not yet moved by an ephemeris propagator starts at ``StartEpoch``
+        (``EphemStart``: the ephemeris' first epoch; ``FromSpacecraft``: its own epoch, but not
+        before the ephemeris starts; else that epoch in ``EpochFormat``); afterwards at its own
+        epoch. SPICESGP4 starts at the spacecraft's epoch, or the TLE's if the spacecraft keeps
+        GMAT's default epoch."""
+        from missionseq.time import to_tdb
+
+        if sc.ephem_propagated:
+            return sc.epoch
+        if kind == "SPICESGP4":
+            return source.epoch if abs(sc.epoch - float(to_tdb(21545.0, "TAIModJulian"))) < 1e-6 else sc.epoch
+        pv = self.ex.res.values[prop_name]
+        start = str(pv.get("StartEpoch") or "EphemStart").strip()
+        if start == "EphemStart":
+            return source.span[0]
+        if start == "FromSpacecraft":
+            return max(sc.epoch, source.span[0])
+        fmt = str(pv.get("EpochFormat") or "A1ModJulian")
+        try:
+            return float(to_tdb(start if fmt.endswith("Gregorian") else float(start), fmt))
+        except (ValueError, TypeError, RunError) as exc:
+            raise RunError("R314", f"{prop_name}.StartEpoch = {start!r} is not an epoch in {fmt} "
+                                   "(or EphemStart, FromSpacecraft)", self.ex.res.span(prop_name, "StartEpoch")) from exc
+
+    def _execute_ephemeris(self, s: A.Propagate, prop_name: str, names, sats) -> None:
+        """A Propagate with an ephemeris propagator: one spacecraft, stepped along its ephemeris
+        every ``StepSize`` seconds; without stopping condition it takes one step (as in GMAT)."""
+        from missionseq.propagation.ephemeris import EphemerisRun
+
+        ex = self.ex
+        setup = self.setup(prop_name)
+        kind = setup.ephemeris
+        if len(names) != 1:
+            raise RunError("R305", f"{prop_name} (Type = {kind}) propagates one spacecraft per Propagate, as in "
+                                   f"GMAT; it was given {len(names)}", s.span)
+        if ex.ctx.tangent is not None and ex.ctx.tangent.tracks(names):
+            raise RunError("R315", f"{prop_name} (Type = {kind}) carries no state transition matrix: a solver "
+                                   "cannot vary what an ephemeris propagation depends on", s.span)
+        name, sc = names[0], sats[0]
+        source = self._ephemeris_source(prop_name, name, kind, s.span)
+        central = setup.central
+        t0 = self._ephemeris_start(prop_name, sc, source, kind, s.span)
+        shift = None
+        if source.center != central:
+            frames = ex.frames
+
+            def shift(t, a=source.center, b=central):
+                return frames._origin_state(a, t) - frames._origin_state(b, t)
+        step = float(ex.res.values[prop_name].get("StepSize", 300.0))
+        if kind == "SPICESGP4" and "StepSize" not in ex.res.spans.get(prop_name, {}):
+            step = float(ex.res.values[prop_name].get("InitialStepSize", 60.0))  # GMAT's TLE samples set this
+        try:
+            run = EphemerisRun(source, t0, step, sc.total_mass, shift, label=prop_name,
+                               clock=(tt_seconds, tdb_from_tt_seconds))
+        except RunError as exc:
+            raise self._positioned(exc, s) from exc
+        if t0 != sc.epoch:  # the spacecraft jumps to the ephemeris' start
+            sc.epoch = t0
+            sc.rv = self._from_central(run.states, np.array([t0]), central)[0].copy()
+        sc.ephem_propagated = True
+        direction = -1 if s.backprop else 1
+        t_stop, events, checks = self._stops(s, names, t0, direction)
+        masses = np.array([sc.total_mass])
+        while True:
+            try:
+                out = run.advance(t_stop, events, direction, record=self._recording(names),
+                                  one_step=t_stop is None and not events)
+            except RunError as exc:
+                raise self._positioned(exc, s) from exc
+            self._finish(names, sats, out, central, masses)
+            if out.fired is None or checks[out.fired] is None or checks[out.fired](out.t, out.states):
+                break
 
     def _recording(self, names=()) -> bool:
         """Keep the steps only if an output that is on receives them (memory flat otherwise)."""
@@ -325,7 +420,8 @@ class PropagationService:
                 if secs * direction < 0:
                     raise RunError("R308", f"{st.param.dotted} = {v:g} points against the propagation direction",
                                    st.span)
-                t_candidates.append(t0 + secs)
+                # GMAT counts elapsed time in A.1 seconds (the rate of TT), not TDB seconds
+                t_candidates.append(tdb_from_tt_seconds(tt_seconds(t0) + secs))
                 continue
             if name.endswith("ModJulian") or name == "CurrA1MJD":
                 v = ex.scalar(st.value, "the stopping epoch")

@@ -87,7 +87,9 @@ class Tangent:
         self.arr: dict[tuple[str, int], Row] = {}
         self.fld: dict[tuple[str, str], Row] = {}
         self.thruster: dict[str, str] = {}  # hardware key -> thruster resource name
-        self.origin: dict[str, Row] = {}  # epoch row at the start of the spacecraft's last Propagate
+        #: epoch row of a spacecraft's ElapsedSecs origin (the run's start: constant, so none is kept;
+        #: a spacecraft copy carries its source's)
+        self.origin: dict[str, Row] = {}
         self.rows: dict = {}
         self.masks: dict = {}
         self.objective: np.ndarray | None = None
@@ -403,12 +405,6 @@ class Tangent:
                 continue
             val, r = self.diff.d(st.value)
             stops.append((st, ref, val, r))
-        for nm in names:
-            T = self.sc.get(nm)
-            if T is not None:
-                self.origin[nm] = Row(T.V[7].copy(), T.M[7].copy())
-            else:
-                self.origin.pop(nm, None)
         self._pending = {"stmt": c, "names": names, "stops": stops,
                          "phi": np.repeat(np.eye(7)[None], len(names), axis=0),
                          "sp": [np.zeros((7, 0)) for _ in names], "keys": [[] for _ in names]}
@@ -559,7 +555,9 @@ class Tangent:
             if ref.name in ELAPSED:
                 secs = float(v) * ELAPSED[ref.name]
                 sign = -1.0 if (direction < 0 and secs > 0) else 1.0
-                t_cand = t0 + sign * secs
+                from missionseq.time import tdb_from_tt_seconds, tt_seconds
+
+                t_cand = tdb_from_tt_seconds(tt_seconds(t0) + sign * secs)  # A.1 (= TT) seconds, as _stops
                 dt, m = tau0.copy(), lead_mask.copy()
                 if r is not None:
                     dt += sign * ELAPSED[ref.name] * r.v

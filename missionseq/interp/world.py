@@ -40,6 +40,11 @@ class SpacecraftState:
     active_burns: list[str] = field(default_factory=list)
     #: the format ``Sat.Epoch`` is read and set in (the resource's DateFormat; set in the mission)
     date_format: str = "TAIModJulian"
+    #: ``Sat.EphemerisName`` (settable in the mission sequence)
+    ephemeris_name: str = ""
+    #: an ephemeris propagator moved this spacecraft (GMAT's HasEphemPropagated: later ephemeris
+    #: Propagates start from the spacecraft's epoch, not from the ephemeris start)
+    ephem_propagated: bool = False
 
     @property
     def total_mass(self) -> float:

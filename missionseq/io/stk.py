@@ -67,3 +67,78 @@ def write_stk_ephemeris(path: str | Path, *, scenario_epoch: str, seconds: list[
             lines.append(f"{ti:1.15e}  " + "  ".join(f"{x: 1.15e}" for x in row))
     lines += ["", "END Ephemeris", ""]
     Path(path).write_text("\n".join(lines), encoding="ascii")
+
+
+def read_stk_ephemeris(path: str | Path) -> dict:
+    """Read an STK ``.e`` file with ``EphemerisTimePosVel`` data.
+
+    Returns a dict with ``scenario_epoch`` (text, UTC), ``central_body``, ``coordinate_system``,
+    ``interpolation`` (method, default ``Lagrange``), ``order`` (default 5, STK's), ``segments``
+    (list of (seconds (k,), states (k, 6) km, km/s)), split where a time repeats (the
+    ``SegmentBoundaryTimes``).
+
+    Raises
+    ------
+    ValueError
+        With the line number, for anything that is not such a file.
+    """
+    keys: dict[str, str] = {}
+    rows: list[list[float]] = []
+    boundaries: list[float] = []
+    section = "header"
+    text = Path(path).read_text(encoding="utf-8", errors="replace")
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        word = line.split(None, 1)[0]
+        low = word.lower()
+        if section == "data":
+            if low == "end":
+                section = "done"
+                continue
+            fields = line.split()
+            if len(fields) != 7:
+                raise ValueError(f"{path}:{number}: an EphemerisTimePosVel line has a time and 6 numbers, "
+                                 f"got {len(fields)} fields")
+            try:
+                rows.append([float(x) for x in fields])
+            except ValueError as exc:
+                raise ValueError(f"{path}:{number}: {exc}") from exc
+        elif section == "boundaries":
+            if low == "end":
+                section = "header"
+            else:
+                try:
+                    boundaries.append(float(line))
+                except ValueError as exc:
+                    raise ValueError(f"{path}:{number}: {exc}") from exc
+        elif low == "ephemeristimeposvel":
+            section = "data"
+        elif low == "begin" and "segmentboundarytimes" in line.lower():
+            section = "boundaries"
+        elif low in ("begin", "end") or low.startswith("stk.v."):
+            continue
+        elif low.startswith("ephemeris") and low != "ephemeristimeposvel":
+            raise ValueError(f"{path}:{number}: {word} data are not read (only EphemerisTimePosVel)")
+        else:
+            parts = line.split(None, 1)
+            keys[low] = parts[1].strip() if len(parts) > 1 else ""
+    if "scenarioepoch" not in keys:
+        raise ValueError(f"{path}: no ScenarioEpoch")
+    if not rows:
+        raise ValueError(f"{path}: no EphemerisTimePosVel data")
+    data = np.array(rows)
+    unit = keys.get("distanceunit", "Kilometers").lower()
+    if unit not in ("kilometers", "meters"):
+        raise ValueError(f"{path}: DistanceUnit {keys['distanceunit']} (Kilometers or Meters)")
+    if unit == "meters":
+        data[:, 1:] /= 1000.0
+    # segments: a repeated time starts a new one (GMAT repeats the boundary times it lists)
+    cuts = [0] + [i for i in range(1, len(data)) if data[i, 0] == data[i - 1, 0]]
+    cuts.append(len(data))
+    segments = [(data[a:b, 0].copy(), data[a:b, 1:].copy()) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
+    return {"scenario_epoch": keys["scenarioepoch"], "central_body": keys.get("centralbody", "Earth"),
+            "coordinate_system": keys.get("coordinatesystem", "J2000"),
+            "interpolation": keys.get("interpolationmethod", "Lagrange"),
+            "order": int(keys.get("interpolationorder", "5")), "segments": segments}

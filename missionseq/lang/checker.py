@@ -956,11 +956,13 @@ class _Checker:
 
     def _get_ephem_states(self, s: A.OtherCommand, m) -> None:
         """``[e0, x0, e1, x1] = GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', EarthMJ2000Eq)``:
-        the first and last epoch and state of the OEM file named by ``Sat.EphemerisName``."""
+        the first and last epoch and state of the ephemeris of ``Sat`` (its file
+        ``Sat.EphemerisName``, which the mission may set, or its SPK kernels); read at run time."""
         outs = [o for o in re.split(r"[\s,]+", m.group(1)) if o]
         kind, sat, fmt, cs = m.group(2), m.group(3), m.group(4), m.group(5)
-        if kind != "CCSDS-OEM":
-            self.bag.error("E114", f"GetEphemStates reads only 'CCSDS-OEM' files here, not '{kind}'", s.span)
+        if kind not in ("CCSDS-OEM", "STK", "SPK"):
+            self.bag.error("E114", f"GetEphemStates reads 'CCSDS-OEM', 'STK' and 'SPK' ephemerides here, not '{kind}'",
+                           s.span)
             return
         if fmt not in S.EPOCH_FORMATS:
             self.bag.error("E104", f"GetEphemStates: '{fmt}' is not an epoch format", s.span,
@@ -974,11 +976,6 @@ class _Checker:
         if cobj is None or cobj.type_name != "CoordinateSystem":
             self.bag.error("E108", f"GetEphemStates needs a coordinate system, not '{cs}'", s.span)
             return
-        path = next((st.value.value for st in self.script.resources if isinstance(st, A.FieldAssign)
-                     and st.target.parts == (sat, "EphemerisName") and isinstance(st.value, A.String)), None)
-        if path is None:
-            self.bag.error("E104", f"GetEphemStates: {sat}.EphemerisName (the OEM file) is not set", s.span)
-            return
         want = ("String" if fmt.endswith("Gregorian") else "Variable", "Array", "String" if fmt.endswith("Gregorian")
                 else "Variable", "Array")
         if len(outs) != 4:
@@ -991,7 +988,7 @@ class _Checker:
                 self.bag.error("E108", f"GetEphemStates: output '{o}' must be a {t}{' [6,1]' if t == 'Array' else ''}",
                                s.span)
                 return
-        self.calls[s] = "getephem:" + "|".join([path, fmt, cs, *outs])
+        self.calls[s] = "getephem:" + "|".join([kind, sat, fmt, cs, *outs])
 
     def _gui_field(self, t) -> str | None:
         """``Sat.OrbitColor = Red`` in the mission sequence: the field's name if it is GUI-only."""

@@ -58,6 +58,8 @@ SPACECRAFT_PARAMETERS: dict[str, ParamInfo] = {
     **_p("Epoch", "none", "", kind="epoch", settable=True, doc="in the spacecraft's current DateFormat"),
     **_p("DateFormat", "none", "", kind="string", settable=True,
          doc="format of Epoch from here on (a name or quoted text)"),
+    **_p("EphemerisName", "none", "", kind="string", settable=True,
+         doc="the ephemeris file of GetEphemStates and the CCSDS-OEM, STK and SPICESGP4 propagators"),
     **_p("TotalMass DryMass", "none", "kg"),
     **_p("Cr Cd SRPArea DragArea", "none", ""),
 }

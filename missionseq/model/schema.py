@@ -31,6 +31,8 @@ BUILTIN_COORDINATE_SYSTEMS = ("EarthMJ2000Eq", "EarthMJ2000Ec", "EarthFixed", "E
 INTEGRATOR_TYPES = (
     "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56",
 )
+#: Propagator types that read the trajectory from an ephemeris (missionseq.propagation.ephemeris)
+EPHEMERIS_PROPAGATOR_TYPES = ("CCSDS-OEM", "STK", "SPK", "SPICESGP4")
 OPTIMIZER_TYPES = ("IpoptOptimizer", "Yukon", "VF13ad", "SNOPT", "FminconOptimizer")
 
 
@@ -126,7 +128,7 @@ _ATTITUDE_FIELDS = (
     "BodyConstraintVectorY", "BodyConstraintVectorZ", "AttitudeReferenceBody", "AttitudeConstraintType",
     "SpinRate", "SpinAxis", "InitialPrecessionAngle", "InitialSpinAngle", "NutationReferenceVector",
     "PrecessionRate", "NutationAngle", "AttitudeSpiceKernelName", "SCClockSpiceKernelName",
-    "FrameSpiceKernelName", "OrbitSpiceKernelName", "ModelType", "AttitudeFileName",
+    "FrameSpiceKernelName", "ModelType", "AttitudeFileName",
     "BodySpinAxisX", "BodySpinAxisY", "BodySpinAxisZ", "NutationReferenceVectorX", "NutationReferenceVectorY",
     "NutationReferenceVectorZ",
 )
@@ -177,7 +179,9 @@ SPACECRAFT = TypeSpec(
         "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
                                   doc="opt-in repair of a non-PSD OrbitErrorCovariance (extension)"),
         "Id": _str("SatId"), "NAIFId": _int(), "NAIFIdReferenceFrame": _int(),
-        "EphemerisName": _str("", doc="the CCSDS OEM file GetEphemStates reads (not used to propagate)"),
+        "EphemerisName": _str("", doc="the ephemeris file (CCSDS OEM, STK .e, TLE) that GetEphemStates and the "
+                                      "CCSDS-OEM, STK and SPICESGP4 propagators read"),
+        "OrbitSpiceKernelName": FieldSpec("any", (), doc="list of SPK kernels the SPK propagator reads"),
         "AtmosDensityScaleFactor": _real(1.0, lo=1.0, hi=1.0,
                                          doc="GMAT's drag density scale factor: only its default 1 (no scaling)"),
         "Attitude": ANY,
@@ -280,7 +284,14 @@ FORCE_MODEL = TypeSpec("ForceModel", {
 })
 PROPAGATOR = TypeSpec("Propagator", {
     "FM": _ref("ForceModel"),
-    "Type": _enum("RungeKutta89", *INTEGRATOR_TYPES),
+    "Type": _enum("RungeKutta89", *INTEGRATOR_TYPES, *EPHEMERIS_PROPAGATOR_TYPES),
+    # ephemeris propagators (CCSDS-OEM, STK, SPK, SPICESGP4)
+    "StepSize": _real(300.0, lo=0.0, lo_open=True, doc="ephemeris propagators: the fixed step, s"),
+    "CentralBody": _ref(default="Earth", builtins=CELESTIAL_BODIES,
+                        doc="ephemeris propagators: the body stopping conditions and steps refer to"),
+    "EpochFormat": _enum("A1ModJulian", *EPOCH_FORMATS, doc="ephemeris propagators: the format of StartEpoch"),
+    "StartEpoch": _str("EphemStart", doc="ephemeris propagators: EphemStart (the file's first epoch), "
+                                         "FromSpacecraft, or an epoch in EpochFormat"),
     "InitialStepSize": _real(60.0, lo=0.0, lo_open=True), "Accuracy": _real(9.999999999999999e-12, lo=0.0, lo_open=True),
     "MinStep": _real(0.001, lo=0.0), "MaxStep": _real(2700.0, lo=0.0, lo_open=True),
     "MaxStepAttempts": _int(50, lo=1), "StopIfAccuracyIsViolated": _bool(True),

@@ -425,7 +425,8 @@ class Run:
         return t_new, y_new
 
     def advance(self, t_stop: float | None, events: Sequence[Event] = (), direction: int | None = None,
-                record: bool = True, progress: Callable[[float], None] | None = None) -> AdvanceResult:
+                record: bool = True, progress: Callable[[float], None] | None = None,
+                max_steps: int | None = None) -> AdvanceResult:
         """Propagate until ``t_stop`` (TDB s) or the first of ``events``.
 
         Parameters
@@ -439,6 +440,9 @@ class Run:
             Keep the states at every accepted step (for ephemeris output and plots).
         progress : callable, optional
             Called with the epoch after each compiled chunk.
+        max_steps : int, optional
+            Stop after this many accepted steps (GMAT's one-step ``Propagate``: 1) if neither
+            ``t_stop`` nor an event came first.
 
         Raises
         ------
@@ -480,7 +484,7 @@ class Run:
             t_start = self.t
             y = self.y.copy()
             (st, ns, t_new, h_new, info, info2), out_t, out_y, out_f = self._kernel(
-                t_start, y, self.h, t_end, _CHUNK, True)
+                t_start, y, self.h, t_end, _CHUNK if max_steps is None else max_steps, True)
             rows = ns + 1
             pt = self._pass_through(out_t, out_y, rows)
             if pt is not None:  # flew through a body within one step: an impact inside step i
@@ -540,7 +544,7 @@ class Run:
             self.t, self.y, self.h = float(t_new), y, h_new
             if progress is not None:
                 progress(self.t)
-            if st == _k.ST_DONE:
+            if st == _k.ST_DONE or (max_steps is not None and st == _k.ST_CHUNK):
                 return finish()
             if st == _k.ST_ACCURACY:
                 err = AccuracyError(f"{self.prop.spec.integrator.type}: Accuracy settings will be "

@@ -19,7 +19,9 @@ from missionseq.time.scales import (
     from_utc_iso,
     jd_tdb_split,
     parse_format,
+    tdb_from_tt_seconds,
     tdb_minus_tt,
+    tt_seconds,
     to_tdb,
     utc_iso,
 )
@@ -28,5 +30,5 @@ __all__ = [
     "A1_MINUS_TAI", "EPOCH_FORMATS", "GMAT_MJD_OFFSET", "J2000_JD", "REPRESENTATIONS", "SCALES",
     "TT_MINUS_TAI", "LeapSecondTable", "TimeError", "TimeFormatError", "TimeRangeError",
     "convert", "default_leap_seconds", "from_tdb", "from_utc_iso", "jd_tdb_split", "parse_format",
-    "tdb_minus_tt", "to_tdb", "utc_iso",
+    "tdb_from_tt_seconds", "tdb_minus_tt", "tt_seconds", "to_tdb", "utc_iso",
 ]

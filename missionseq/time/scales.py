@@ -369,6 +369,22 @@ def tdb_minus_tt(t):
     return float(out) if np.ndim(t) == 0 else out
 
 
+def tt_seconds(t):
+    """TT seconds past J2000 (a uniform scale, the rate of TAI and GMAT's A.1) at TDB seconds ``t``."""
+    day, sec = _split(t)
+    d, tt = _tdb_to_tt(day, sec)
+    out = _join(d, tt)
+    return float(out) if np.ndim(t) == 0 else out
+
+
+def tdb_from_tt_seconds(tt):
+    """TDB seconds past J2000 at TT seconds past J2000 ``tt`` (inverse of :func:`tt_seconds`)."""
+    day, sec = _split(tt)
+    d, tdb = _tt_to_tdb(day, sec)
+    out = _join(d, tdb)
+    return float(out) if np.ndim(tt) == 0 else out
+
+
 def utc_iso(t, decimals: int = 6, leap: LeapSecondTable | None = None):
     """UTC ISO 8601 text ``'2022-11-16T08:30:00.000000'`` of TDB seconds past J2000 (run.json, OEM)."""
     leap = leap or default_leap_seconds()

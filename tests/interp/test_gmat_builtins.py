@@ -154,7 +154,7 @@ def test_get_ephem_states_returns_the_first_and_last_oem_lines(tmp_path):
 def test_get_ephem_states_problems_are_positioned_errors(tmp_path):
     from missionseq.lang.parser import parse_file
 
-    for text, code in ((_ephem_script("UTCGregorian", kind="SPK"), "E114"),
+    for text, code in ((_ephem_script("UTCGregorian", kind="Code500"), "E114"),
                        (_ephem_script("UTCGregorian", outs="e0 x0 e1"), "E112"),
                        (_ephem_script("UTCGregorian", outs="x0 e0 e1 x1"), "E108")):
         p = tmp_path / "bad.script"

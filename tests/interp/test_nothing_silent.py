@@ -171,15 +171,23 @@ def test_report_rows_during_a_finite_burn_hold_the_mass_at_their_own_epoch(tmp_p
     _run(BURN, tmp_path)
     rows = np.array([[float(x) for x in ln.split()] for ln in (tmp_path / "Steps.txt").read_text().splitlines()[1:]
                      if ln.strip()])
-    t, total, fuel, dry = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
-    burn = np.flatnonzero(np.r_[True, np.diff(t) > 0] & (np.cumsum(t == 0) == 1))  # the first Propagate's rows
-    coast = np.arange(burn[-1] + 1, len(t))
+    from missionseq.time import tdb_from_tt_seconds, to_tdb, tt_seconds
+
+    elapsed, total, fuel, dry = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
+    # ElapsedSecs counts A.1 (= TT) seconds from the run's start, as in GMAT; the mass flows over TDB
+    # seconds (the integration's time): convert the column back to the TDB time since the start
+    t0 = to_tdb("01 Jan 2025 12:00:00.000", "UTCGregorian")
+    t = tdb_from_tt_seconds(tt_seconds(t0) + elapsed) - t0
+    end = int(np.flatnonzero(np.isclose(elapsed, 300.0, rtol=0, atol=1e-6))[0])  # the burn's last row
+    burn = np.arange(end + 1)  # the first Propagate's rows
+    coast = np.arange(end + 1, len(t))
+    assert np.all(np.diff(elapsed) >= 0) and elapsed[-1] == pytest.approx(420.0, abs=1e-6)
     assert len(burn) > 5 and len(coast) > 2
     mdot = 2000.0 / (9.81 * 300.0)  # kg/s: F / (g Isp), GMAT's g = 9.81 m/s^2, constant thrust
     assert total[burn] == pytest.approx(900.0 - mdot * t[burn], abs=1e-9)  # row by row, t = 0 included
     assert fuel[burn] == pytest.approx(400.0 - mdot * t[burn], abs=1e-9)
     assert np.all(dry == 500.0) and total == pytest.approx(dry + fuel, abs=1e-9)
-    assert total[coast] == pytest.approx(900.0 - mdot * 300.0, abs=1e-9)  # engine off: constant
+    assert total[coast] == pytest.approx(900.0 - mdot * t[end], abs=1e-9)  # engine off: constant (300 A.1 s burnt)
     # the orbit columns of a row belong to the same epoch as its mass (RMAG from X, Y, Z of that row)
     assert rows[:, 10] == pytest.approx(np.linalg.norm(rows[:, 4:7], axis=1), rel=1e-14)
     mu = 398600.4415

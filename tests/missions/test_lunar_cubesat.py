@@ -39,8 +39,13 @@ def test_forward_leg_targets_the_flyby_altitude(tmp_path):
     assert (day, mon, year) == ("21", "Nov", "2022")            # Artemis I's flyby date
     pre_dur, pre_dv, alt, rmag_free = (float(v) for v in rows[0][4:8])
     assert alt == pytest.approx(800.0, abs=0.01)
-    # ΔV of a constant-mass 1 mN burn on 14 kg, T·Δt/m, in m/s
-    assert pre_dv == pytest.approx(1e-3 * pre_dur * 86400 / 14, rel=1e-12)
+    # ΔV of a constant-mass 1 mN burn on 14 kg, T·Δt/m, in m/s, to the digits the report prints
+    # (half a unit in the last printed digit of each number)
+    def half_ulp(text):
+        return 0.5 * 10.0 ** -(len(text.split(".")[1]) if "." in text else 0)
+
+    slack = half_ulp(rows[0][5]) + 1e-3 * 86400 / 14 * half_ulp(rows[0][4])
+    assert abs(pre_dv - 1e-3 * pre_dur * 86400 / 14) <= slack
     assert 1.0 < pre_dur < 4.0                                    # the paper's 2.3-day class
     # the flyby sends the spacecraft far beyond the Moon (Sun-Earth L1 distance class)
     assert float(rows[1][-1]) > 1.0e6

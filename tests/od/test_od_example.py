@@ -168,4 +168,5 @@ def test_lunar_planning_epoch_example_runs(tmp_path):
     assert np.all(np.array(ranging["sigma_position_km"]) < np.array(doppler["sigma_position_km"]))
     assert np.all(np.array(ranging["sigma_velocity_km_s"]) < np.array(doppler["sigma_velocity_km_s"]))
     # the last command's covariance is the one the spacecraft carries on
-    assert results["estimation"][-1]["epoch_utc"].startswith("2022-11-17T02:29:59")
+    # (its ElapsedDays stops count A.1 seconds, as GMAT: they end on the UTC clock time itself)
+    assert results["estimation"][-1]["epoch_utc"].startswith("2022-11-17T02:30:00.0000")
