@@ -119,6 +119,80 @@ def rk_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0
         err[q] = h * ea
 
 
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath={"contract"})
+def rkn_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr,
+             wr, wv, wk, ext, k, ytmp, y1, err):
+    """One raw Runge-Kutta-Nystrom step (GMAT's ``RungeKuttaNystrom::RawStep``) of size ``h``.
+
+    ``c`` (s,) are the nodes, ``a`` (s, s) the h^2 coefficients of the stage positions, ``b`` the
+    position weights followed by the velocity weights (2s,), ``e`` the position then velocity
+    error weights (2s,). Second-order pairs are each spacecraft's position/velocity, the
+    position/velocity rows of its STM and of its sensitivity columns; stage states keep the
+    step's initial velocities (as GMAT's Nystrom does: accelerations that depend on velocity,
+    drag or VNB thrust, are taken at the initial velocity); the mass is carried linearly within
+    the step and integrated with the velocity weights.
+    """
+    s = c.shape[0]
+    n = y.shape[0]
+    h2 = h * h
+    npar = (nd - 43) // 7 if nd >= 43 else 0
+    for q in range(n):
+        k[0, q] = f0[q]
+    for i in range(1, s + 1):
+        if i < s:
+            for q in range(n):
+                ytmp[q] = y[q]
+        for sc in range(nsc):
+            o = sc * nd
+            npairs = 3 + (18 if nd >= 43 else 0) + 3 * npar
+            for m in range(npairs):
+                if m < 3:
+                    p = o + m
+                    v = p + 3
+                elif m < 21:
+                    mm = m - 3
+                    p = o + 7 + (mm // 6) * 6 + mm % 6
+                    v = p + 18
+                else:
+                    mm = m - 21
+                    p = o + 43 + 7 * (mm // 3) + mm % 3
+                    v = p + 3
+                if i < s:
+                    acc = 0.0
+                    for j in range(i):
+                        acc += a[i, j] * k[j, v]
+                    ytmp[p] = y[p] + c[i] * h * y[v] + h2 * acc
+                else:  # the step's end: solution and error estimate
+                    ap = 0.0
+                    av = 0.0
+                    ep = 0.0
+                    ev = 0.0
+                    for j in range(s):
+                        ap += b[j] * k[j, v]
+                        av += b[s + j] * k[j, v]
+                        ep += e[j] * k[j, v]
+                        ev += e[s + j] * k[j, v]
+                    y1[p] = y[p] + h * y[v] + h2 * ap
+                    y1[v] = y[v] + h * av
+                    err[p] = h2 * ep
+                    err[v] = h * ev
+            if i < s:
+                ytmp[o + 6] = y[o + 6] + c[i] * h * f0[o + 6]
+            else:
+                am = 0.0
+                for j in range(s):
+                    am += b[s + j] * k[j, o + 6]
+                y1[o + 6] = y[o + 6] + h * am
+                err[o + 6] = 0.0
+                for jj in range(npar):
+                    q = o + 43 + 7 * jj + 6
+                    y1[q] = y[q]
+                    err[q] = 0.0
+        if i < s:
+            rhs_core(t + c[i] * h, ytmp, k[i], nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg,
+                     thr, wr, wv, wk, ext)
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
               tol, hmin, hmax, max_attempts, stop_if_violated, err_ctrl,
@@ -128,7 +202,8 @@ def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
     Parameters
     ----------
     a, b, e, c, order
-        Tableau (see :mod:`missionseq.kernels.tableaus`).
+        Tableau (see :mod:`missionseq.kernels.tableaus`); a negative ``order`` marks a
+        Runge-Kutta-Nystrom tableau (:func:`rkn_step`).
     t : float
         Start epoch, TDB s.
     y : float64[n]
@@ -217,8 +292,9 @@ def _integrate_core(a, b, e, c, order, t, y, h, t_end, nsc, nd, model, tol, hmin
             out_y[0, q] = y[q]
             out_f[0, q] = f0[q]
     nsteps = 0
-    inc_pow = 1.0 / order
-    dec_pow = 1.0 / (order - 1)
+    nystrom = order < 0  # a Runge-Kutta-Nystrom tableau (tableaus.py marks it with a negative order)
+    inc_pow = 1.0 / abs(order)
+    dec_pow = 1.0 / (abs(order) - 1)
     while True:
         remaining = (t_end - t) * direction
         if remaining <= 0.0:
@@ -242,8 +318,12 @@ def _integrate_core(a, b, e, c, order, t, y, h, t_end, nsc, nd, model, tol, hmin
                 # an ulp of disagreement between the elapsed time and what was integrated (mass
                 # flow, thrust) - the final step already spans exactly t_end - t
                 h_try = abs((t + direction * h_try) - t)
-            rk_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0,
-                    cheb_seg, thr, wr, wv, wk, ext, k, ytmp, y1, err)
+            if nystrom:
+                rkn_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0,
+                         cheb_seg, thr, wr, wv, wk, ext, k, ytmp, y1, err)
+            else:
+                rk_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0,
+                        cheb_seg, thr, wr, wv, wk, ext, k, ytmp, y1, err)
             if err_ctrl == ERR_NONE:
                 h_next = h
                 break

@@ -330,6 +330,41 @@ def _rungekuttafehlberg56() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndar
     return a, b, b - b5, c, 6
 
 
+def _dormand_elmikkawy_prince68() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    """Dormand, El-Mikkawy and Prince's Runge-Kutta-Nystrom 6(8), 9 stages (GMAT's RungeKutta68,
+    class DormandElMikkawyPrince68 of GMAT R2026a ``src/base/propagator/DormandElMikkawyPrince68.cpp``).
+
+    Returned as ``(a, b, e, c, -6)``: ``a`` the stage coefficients of h^2, ``b`` the position
+    weights then the velocity weights, ``e`` the position then velocity error weights; the
+    negative order tells the integrator to take Nystrom steps (``integrators.rkn_step``)."""
+    s = 9
+    c = np.array([0.0, 1.0 / 20.0, 1.0 / 10.0, 3.0 / 10.0, 1.0 / 2.0, 7.0 / 10.0, 9.0 / 10.0, 1.0, 1.0])
+    a = np.zeros((s, s))
+    a[1, :1] = [1.0 / 800.0]
+    a[2, :2] = [1.0 / 600.0, 1.0 / 300.0]
+    a[3, :3] = [9.0 / 200.0, -9.0 / 100.0, 9.0 / 100.0]
+    a[4, :4] = [-66701.0 / 197352.0, 28325.0 / 32892.0, -2665.0 / 5482.0, 2170.0 / 24669.0]
+    a[5, :5] = [227015747.0 / 304251000.0, -54897451.0 / 30425100.0, 12942349.0 / 10141700.0,
+                -9499.0 / 304251.0, 539.0 / 9250.0]
+    a[6, :6] = [-1131891597.0 / 901789000.0, 41964921.0 / 12882700.0, -6663147.0 / 3220675.0,
+                270954.0 / 644135.0, -108.0 / 5875.0, 114.0 / 1645.0]
+    a[7, :7] = [13836959.0 / 3667458.0, -17731450.0 / 1833729.0, 1063919505.0 / 156478208.0,
+                -33213845.0 / 39119552.0, 13335.0 / 28544.0, -705.0 / 14272.0, 1645.0 / 57088.0]
+    a[8, :8] = [223.0 / 7938.0, 0.0, 1175.0 / 8064.0, 925.0 / 6048.0, 41.0 / 448.0, 925.0 / 14112.0,
+                1175.0 / 72576.0, 0.0]
+    cj = np.array([223.0 / 7938.0, 0.0, 1175.0 / 8064.0, 925.0 / 6048.0, 41.0 / 448.0, 925.0 / 14112.0,
+                   1175.0 / 72576.0, 0.0, 0.0])
+    cdot = np.array([223.0 / 7938.0, 0.0, 5875.0 / 36288.0, 4625.0 / 21168.0, 41.0 / 224.0, 4625.0 / 21168.0,
+                     5875.0 / 36288.0, 223.0 / 7938.0, 0.0])
+    ee = cj - np.array([7987313.0 / 109941300.0, 0.0, 1610737.0 / 44674560.0, 10023263.0 / 33505920.0,
+                        -497221.0 / 12409600.0, 10023263.0 / 78180480.0, 1610737.0 / 402071040.0, 0.0, 0.0])
+    ee[7] = ee[8] = 0.0
+    ed = cdot - np.array([7987313.0 / 109941300.0, 0.0, 1610737.0 / 40207104.0, 10023263.0 / 23454144.0,
+                          -497221.0 / 6204800.0, 10023263.0 / 23454144.0, 1610737.0 / 40207104.0,
+                          -4251941.0 / 54970650.0, 3.0 / 20.0])
+    return a, np.concatenate([cj, cdot]), np.concatenate([ee, ed]), c, -6
+
+
 #: Integrator type name (GMAT spelling) -> tableau factory.
 TABLEAUS = {
     "RungeKutta89": _rungekutta89,
@@ -337,6 +372,7 @@ TABLEAUS = {
     "PrinceDormand45": _princedormand45,
     "PrinceDormand853": _princedormand853,
     "RungeKutta56": _rungekuttafehlberg56,
+    "RungeKutta68": _dormand_elmikkawy_prince68,
 }
 
 

@@ -29,7 +29,7 @@ SPECIAL_POINTS = ("SolarSystemBarycenter", "EarthMoonBarycenter")
 BUILTIN_COORDINATE_SYSTEMS = ("EarthMJ2000Eq", "EarthMJ2000Ec", "EarthFixed", "EarthICRF")
 
 INTEGRATOR_TYPES = (
-    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56",
+    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56", "RungeKutta68",
 )
 #: Propagator types that read the trajectory from an ephemeris (missionseq.propagation.ephemeris)
 EPHEMERIS_PROPAGATOR_TYPES = ("CCSDS-OEM", "STK", "SPK", "SPICESGP4")

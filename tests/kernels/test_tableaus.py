@@ -33,3 +33,25 @@ def test_quadrature_and_row_sum_conditions(name, p, q):
 def test_explicit(name):
     a = TABLEAUS[name]()[0]
     assert np.all(np.triu(a) == 0.0)
+
+
+def test_nystrom_68_order_conditions():
+    """RungeKutta68 (Dormand, El-Mikkawy, Prince RKN 6(8)): the Nystrom quadrature conditions
+    (Hairer, Norsett, Wanner I, II.14): for order p, velocity weights b' . c^k = 1/(k+1) for k < p
+    and position weights b . c^k = 1/((k+1)(k+2)) for k < p - 1 - for the 8th-order solution and
+    the embedded 6th-order one; the stage rows sum to c^2 / 2."""
+    a, bb, ee, c, order = TABLEAUS["RungeKutta68"]()
+    s = c.size
+    b, bd = bb[:s], bb[s:]
+    assert order == -6
+    assert np.allclose(a.sum(axis=1), c**2 / 2.0, atol=1e-12)
+    for k in range(8):
+        assert bd @ c**k == pytest.approx(1.0 / (k + 1), abs=1e-13)
+    for k in range(7):
+        assert b @ c**k == pytest.approx(1.0 / ((k + 1) * (k + 2)), abs=1e-13)
+    eh, ehd = b - ee[:s], bd - ee[s:]  # the embedded 6th-order weights
+    for k in range(6):
+        assert ehd @ c**k == pytest.approx(1.0 / (k + 1), abs=1e-12)
+    for k in range(5):
+        assert eh @ c**k == pytest.approx(1.0 / ((k + 1) * (k + 2)), abs=1e-12)
+    assert np.abs(ee).max() > 1e-4

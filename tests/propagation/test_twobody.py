@@ -9,7 +9,7 @@ from missionseq.propagation import (AccuracyError, ForceModelSpec, ImpactError, 
 MU = 398600.4415
 R0 = np.array([7000.0, 1000.0, 200.0])
 V0 = np.array([-1.0, 7.2, 1.1])
-TYPES = ["RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56"]
+TYPES = ["RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56", "RungeKutta68"]
 
 
 def prop(typ="RungeKutta89", **kw):
@@ -182,3 +182,26 @@ def test_fly_through_a_body_within_one_step_is_an_impact(moon_table):
     assert ei.value.body == "Luna"
     # straight-line estimate of the entry time (gravity speeds it up a little): 3262 km at >= 3 km/s
     assert 700.0 < ei.value.t < (5000.0 - 1738.2) / 3.0
+
+
+def test_nystrom_stm_and_finite_burn_mass():
+    """RungeKutta68 carries the STM as second-order rows (Kepler's Jacobian by central
+    differences) and the mass through a constant-thrust burn (m0 - mdot t exactly)."""
+    from kepler import central_differences
+
+    from missionseq.dynamics.thrust import ThrustSpec
+
+    dt = 5000.0
+    run = prop("RungeKutta68").start(0.0, np.r_[R0, V0], stm=True)
+    res = run.advance(dt)
+    jac = central_differences(lambda y: np.concatenate(kepler_propagate(y[:3], y[3:], MU, dt)), np.r_[R0, V0],
+                              1e-2, 1e-5)
+    assert np.allclose(res.stm[0], jac, rtol=0, atol=2e-6 * np.abs(jac).max())
+    # a 10 N inertial burn at Isp 300 s (g 9.81) on 1000 kg: mdot = F / (g Isp), the mass linear in time
+    thrust = [[ThrustSpec(direction=(1.0, 0.0, 0.0), axes="MJ2000Eq", thrust_n=10.0, isp_s=300.0,
+                          decrement_mass=True)]]
+    res = prop("RungeKutta68").start(0.0, np.r_[R0, V0], masses=np.array([1000.0]), thrust=thrust).advance(600.0)
+    assert res.masses[0] == pytest.approx(1000.0 - 600.0 * 10.0 / (9.81 * 300.0), abs=1e-10)
+    ref = prop("RungeKutta89", accuracy=1e-13).start(0.0, np.r_[R0, V0], masses=np.array([1000.0]),
+                                                    thrust=thrust).advance(600.0)
+    assert np.allclose(res.states, ref.states, rtol=0, atol=1e-6)  # the thrusting arc as RungeKutta89 has it
