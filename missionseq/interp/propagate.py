@@ -124,7 +124,8 @@ class PropagationService:
             ig = IntegratorSpec(type=str(pv["Type"]), accuracy=float(pv["Accuracy"]),
                                 initial_step=float(pv["InitialStepSize"]), min_step=float(pv["MinStep"]),
                                 max_step=float(pv["MaxStep"]), max_step_attempts=int(pv["MaxStepAttempts"]),
-                                stop_if_accuracy_violated=bool(pv["StopIfAccuracyIsViolated"]))
+                                stop_if_accuracy_violated=bool(pv["StopIfAccuracyIsViolated"]),
+                                lower_error=float(pv["LowerError"]), target_error=float(pv["TargetError"]))
         except ValueError as exc:
             raise RunError("R303", f"{prop_name}: {exc}", res.span(prop_name)) from exc
         needs_span = bool(fm.point_masses) or fm.gravity is not None or fm.srp is not None or fm.drag is not None

@@ -193,6 +193,27 @@ def rkn_step(a, b, e, c, t, y, h, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t
                      thr, wr, wv, wk, ext)
 
 
+@njit(cache=True, _nrt=False, inline="always", error_model="numpy")
+def _accepted(t, y, f0, nsteps, nsc, nd, model, m_min, check_impact, record, out_t, out_y, out_f, wr):
+    """After an accepted step: record the boundary, then the mass and impact checks. Returns
+    ``(ST_DONE, -1, -2)`` when the integration may go on, else ``(ST_MASS or ST_IMPACT, sc, body)``."""
+    n = y.shape[0]
+    if record:
+        out_t[nsteps] = t
+        for q in range(n):
+            out_y[nsteps, q] = y[q]
+            out_f[nsteps, q] = f0[q]
+    for sc in range(nsc):
+        if y[sc * nd + 6] < m_min[sc]:
+            return ST_MASS, sc, -2
+    if check_impact:
+        # body positions in wr are those at t (from the right-hand side just evaluated)
+        sc, body = impact_check_wr(y, nsc, nd, model[1], model[3], model[4], wr)
+        if sc >= 0:
+            return ST_IMPACT, sc, body
+    return ST_DONE, -1, -2
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate(a, b, e, c, order, t, y, h, t_end, nsc, nd, model,
               tol, hmin, hmax, max_attempts, stop_if_violated, err_ctrl,
@@ -359,19 +380,10 @@ def _integrate_core(a, b, e, c, order, t, y, h, t_end, nsc, nd, model, tol, hmin
         h = h_next
         nsteps += 1
         rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext)
-        if record:
-            out_t[nsteps] = t
-            for q in range(n):
-                out_y[nsteps, q] = y[q]
-                out_f[nsteps, q] = f0[q]
-        for sc in range(nsc):
-            if y[sc * nd + 6] < m_min[sc]:
-                return ST_MASS, nsteps, t, h, sc, -2
-        if check_impact:
-            # body positions in wr are those at t (from the right-hand side just evaluated)
-            sc, body = impact_check_wr(y, nsc, nd, model[1], pm_tab, model[4], wr)
-            if sc >= 0:
-                return ST_IMPACT, nsteps, t, h, sc, body
+        st, sc, body = _accepted(t, y, f0, nsteps, nsc, nd, model, m_min, check_impact, record, out_t, out_y,
+                                 out_f, wr)
+        if st != ST_DONE:
+            return st, nsteps, t, h, sc, body
 
 
 @njit(cache=True)
@@ -395,3 +407,126 @@ def integrate_batch(a, b, e, c, order, t0, ys, h0, t_end, nd, model,
         ys[i, :] = y
         status[i] = st
     return status
+
+
+#: GMAT's AdamsBashforthMoulton weights (AdamsBashforthMoulton.cpp): predictor on f_{n-3..n},
+#: corrector on f_{n-2..n} and f(predicted); Milne's error factor 19/270
+_AB4 = (-9.0 / 24.0, 37.0 / 24.0, -59.0 / 24.0, 55.0 / 24.0)
+_AM4 = (1.0 / 24.0, -5.0 / 24.0, 19.0 / 24.0, 9.0 / 24.0)
+_ABM_EE = 19.0 / 270.0
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def integrate_abm(a, b, e, c, t, y, h, t_end, nsc, nd, model, tol, hmin, hmax, max_attempts, stop_if_violated,
+                  err_ctrl, max_steps, m_min, check_impact, record, out_t, out_y, out_f, lower, target):
+    """GMAT's AdamsBashforthMoulton (``PredictorCorrector::Step``): a 4th-order Adams predictor and
+    corrector (PECE) on four equally spaced derivatives, started (and restarted after every step
+    change) with steps of the RungeKutta89 tableau ``a, b, e, c`` of the same size.
+
+    The error estimate is ``19/270 |corrected - predicted|`` in the force model's norm; above
+    ``tol`` (Accuracy) the step is retried with ``h (target/err)^(1/4)``; below ``lower``
+    (LowerError) the step grows to that size, at most doubled; either change restarts the history.
+    The last step to ``t_end`` is a RungeKutta89 step. Returns what :func:`integrate` returns.
+    """
+    n = y.shape[0]
+    k = np.empty((b.shape[0], n))
+    ytmp = np.empty(n)
+    y1 = np.empty(n)
+    err = np.empty(n)
+    f0 = np.empty(n)
+    hist = np.empty((4, n))
+    yp = np.empty(n)
+    fp = np.empty(n)
+    mu_c = model[0]
+    pm_mu = model[2]
+    pm_tab = model[3]
+    cheb = model[5]
+    cheb_t0 = model[6]
+    cheb_seg = model[7]
+    thr = model[8]
+    wr = model[9]
+    wv = model[10]
+    wk = model[11]
+    ext = model[12]
+    direction = 1.0 if t_end >= t else -1.0
+    h = min(max(abs(h), hmin), hmax)
+    rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext)
+    if record:
+        out_t[0] = t
+        for q in range(n):
+            out_y[0, q] = y[q]
+            out_f[0, q] = f0[q]
+    for q in range(n):
+        hist[3, q] = f0[q]
+    nhist = 1
+    nsteps = 0
+    attempts = 0
+    while True:
+        remaining = (t_end - t) * direction
+        if remaining <= 0.0:
+            return ST_DONE, nsteps, t, h, -1, -2
+        if nsteps >= max_steps:
+            return ST_CHUNK, nsteps, t, h, -1, -2
+        final = h >= remaining or remaining - h < 1e-9 * max(1.0, abs(t))
+        h_try = remaining if final else abs((t + direction * h) - t)
+        if final or nhist < 4:  # a RungeKutta89 step: the start-up or the last one
+            rk_step(a, b, e, c, t, y, direction * h_try, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0,
+                    cheb_seg, thr, wr, wv, wk, ext, k, ytmp, y1, err)
+            en = _error_norm(err, y, y1, nsc, nd, err_ctrl) if err_ctrl != ERR_NONE else 0.0
+            if en > tol:
+                if h_try <= hmin and stop_if_violated:
+                    return ST_ACCURACY, nsteps, t, h, -1, -2
+                if h_try > hmin:
+                    h = max(hmin, _SIGMA * h_try * (tol / en) ** (1.0 / 8.0))
+                    nhist = 1
+                    attempts += 1
+                    if attempts >= max_attempts:
+                        return ST_ATTEMPTS, nsteps, t, h, -1, -2
+                    continue
+        else:  # predict, evaluate, correct
+            for q in range(n):
+                acc = 0.0
+                for i in range(4):
+                    acc += _AB4[i] * hist[i, q]
+                yp[q] = y[q] + direction * h_try * acc
+            rhs_core(t + direction * h_try, yp, fp, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg,
+                     thr, wr, wv, wk, ext)
+            for q in range(n):
+                acc = _AM4[3] * fp[q]
+                for i in range(3):
+                    acc += _AM4[i] * hist[i + 1, q]
+                y1[q] = y[q] + direction * h_try * acc
+                err[q] = _ABM_EE * (y1[q] - yp[q])
+            en = _error_norm(err, y, y1, nsc, nd, err_ctrl) if err_ctrl != ERR_NONE else 0.0
+            if en > tol:
+                if h_try <= hmin:
+                    if stop_if_violated:
+                        return ST_ACCURACY, nsteps, t, h, -1, -2
+                else:
+                    h = min(max(hmin, h_try * (target / en) ** 0.25), hmax)
+                    nhist = 1
+                    attempts += 1
+                    if attempts >= max_attempts:
+                        return ST_ATTEMPTS, nsteps, t, h, -1, -2
+                    continue
+        # accepted
+        attempts = 0
+        t = t_end if final else t + direction * h_try
+        for q in range(n):
+            y[q] = y1[q]
+        nsteps += 1
+        rhs_core(t, y, f0, nsc, nd, mu_c, pm_mu, pm_tab, cheb, cheb_t0, cheb_seg, thr, wr, wv, wk, ext)
+        if nhist == 4 and 0.0 < en < lower:  # too accurate: grow (at most double) and restart
+            h = min(min(h_try * (target / en) ** 0.25, 2.0 * h_try), hmax)
+            nhist = 1
+        else:
+            for i in range(3):
+                for q in range(n):
+                    hist[i, q] = hist[i + 1, q]
+            nhist = min(nhist + 1, 4)
+        for q in range(n):
+            hist[3, q] = f0[q]
+        st, sc, body = _accepted(t, y, f0, nsteps, nsc, nd, model, m_min, check_impact, record, out_t, out_y,
+                                 out_f, wr)
+        if st != ST_DONE:
+            return st, nsteps, t, h, sc, body

@@ -30,6 +30,7 @@ BUILTIN_COORDINATE_SYSTEMS = ("EarthMJ2000Eq", "EarthMJ2000Ec", "EarthFixed", "E
 
 INTEGRATOR_TYPES = (
     "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56", "RungeKutta68",
+    "AdamsBashforthMoulton",
 )
 #: Propagator types that read the trajectory from an ephemeris (missionseq.propagation.ephemeris)
 EPHEMERIS_PROPAGATOR_TYPES = ("CCSDS-OEM", "STK", "SPK", "SPICESGP4")
@@ -295,6 +296,8 @@ PROPAGATOR = TypeSpec("Propagator", {
     "InitialStepSize": _real(60.0, lo=0.0, lo_open=True), "Accuracy": _real(9.999999999999999e-12, lo=0.0, lo_open=True),
     "MinStep": _real(0.001, lo=0.0), "MaxStep": _real(2700.0, lo=0.0, lo_open=True),
     "MaxStepAttempts": _int(50, lo=1), "StopIfAccuracyIsViolated": _bool(True),
+    "LowerError": _real(1e-13, lo=0.0, lo_open=True, doc="AdamsBashforthMoulton: below it a step grows"),
+    "TargetError": _real(1e-11, lo=0.0, lo_open=True, doc="AdamsBashforthMoulton: the error a step change aims at"),
 })
 COORDINATE_SYSTEM = TypeSpec("CoordinateSystem", {
     "Origin": _ref(*_POINT_TYPES, default="Earth", builtins=_POINT_BUILTINS),

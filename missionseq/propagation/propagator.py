@@ -39,6 +39,10 @@ SENS_INITIAL_MASS = "InitialMass"
 SENS_THRUSTER_PARAMS = SENS_PARAMS
 
 
+#: GMAT's predictor-corrector integrator (missionseq.kernels.integrators.integrate_abm)
+ABM = "AdamsBashforthMoulton"
+
+
 class EphemerisProvider(Protocol):
     """The part of ``missionseq.ephem.DE421Ephemeris`` the propagator uses."""
 
@@ -122,7 +126,7 @@ class Propagator:
                 if ephem is None:
                     raise ValueError("lunar harmonics need the ephemeris (librations)")
                 self.orientation = MoonOrientationTable.build(self.t_span[0], self.t_span[1], ephem)
-        a, b, e, c, order = tableau(spec.integrator.type)
+        a, b, e, c, order = tableau("RungeKutta89" if spec.integrator.type == ABM else spec.integrator.type)
         self._tab = (np.ascontiguousarray(a), b, e, c, order)
         self._err_ctrl = ERROR_CONTROL[fm.error_control]
         self._models: dict = {}
@@ -259,6 +263,8 @@ class Propagator:
         model = self.model([thrust] if thrust else None, 1, None if srp is None else np.array([srp], float),
                            drag=None if drag is None else np.array([drag], float))
         ig = self.spec.integrator
+        if ig.type == ABM:
+            raise ValueError("propagate_many integrates Runge-Kutta tableaus only, not AdamsBashforthMoulton")
         a, b, e, c, order = self._tab
         st = _k.integrate_batch(a, b, e, c, order, float(t0), ys, ig.initial_step, float(t1), nd, model,
                                 ig.accuracy, ig.min_step, ig.max_step, ig.max_step_attempts,
@@ -364,6 +370,13 @@ class Run:
         out_t = np.empty(nrow)
         out_y = np.empty((nrow, y.shape[0]))
         out_f = np.empty((nrow, y.shape[0]))
+        if ig.type == ABM:  # predictor-corrector, started with steps of the RungeKutta89 tableau
+            res = _k.integrate_abm(a, b, e, c, t, y, h, t_end, self.n, self.nd, self.model,
+                                   ig.accuracy, ig.min_step, ig.max_step, ig.max_step_attempts,
+                                   ig.stop_if_accuracy_violated, self.prop._err_ctrl, max_steps,
+                                   self.mass_limits, check_impact, record, out_t, out_y, out_f,
+                                   ig.lower_error, ig.target_error)
+            return res, out_t, out_y, out_f
         res = _k.integrate(a, b, e, c, order, t, y, h, t_end, self.n, self.nd, self.model,
                            ig.accuracy, ig.min_step, ig.max_step, ig.max_step_attempts,
                            ig.stop_if_accuracy_violated, self.prop._err_ctrl, max_steps,

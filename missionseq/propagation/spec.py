@@ -32,10 +32,16 @@ class IntegratorSpec:
     max_step: float = 2700.0
     max_step_attempts: int = 50
     stop_if_accuracy_violated: bool = True
+    #: AdamsBashforthMoulton only: a step whose error is below ``lower_error`` grows; a step
+    #: change aims at ``target_error`` (GMAT's LowerError, TargetError)
+    lower_error: float = 1e-13
+    target_error: float = 1e-11
 
     def __post_init__(self) -> None:
-        if self.type not in TABLEAUS:
-            raise ValueError(f"unknown integrator {self.type!r}; known: {sorted(TABLEAUS)}")
+        if self.type not in TABLEAUS and self.type != "AdamsBashforthMoulton":
+            raise ValueError(f"unknown integrator {self.type!r}; known: {sorted(TABLEAUS) + ['AdamsBashforthMoulton']}")
+        if self.type == "AdamsBashforthMoulton" and not (0.0 < self.lower_error < self.target_error < self.accuracy):
+            raise ValueError("AdamsBashforthMoulton needs 0 < LowerError < TargetError < Accuracy (as GMAT)")
         if not 0.0 < self.accuracy < 1.0:
             raise ValueError("Accuracy must be in (0, 1)")
         if not (0.0 <= self.min_step <= self.max_step and self.max_step > 0.0):

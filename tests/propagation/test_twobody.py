@@ -205,3 +205,26 @@ def test_nystrom_stm_and_finite_burn_mass():
     ref = prop("RungeKutta89", accuracy=1e-13).start(0.0, np.r_[R0, V0], masses=np.array([1000.0]),
                                                     thrust=thrust).advance(600.0)
     assert np.allclose(res.states, ref.states, rtol=0, atol=1e-6)  # the thrusting arc as RungeKutta89 has it
+
+
+def test_adams_bashforth_moulton_against_kepler():
+    """GMAT's AdamsBashforthMoulton (4th-order PECE started with RungeKutta89 steps): 10 orbits
+    and a located periapsis against Kepler; GMAT's LowerError < TargetError < Accuracy rule."""
+    P = period(R0, V0, MU)
+    kw = dict(accuracy=1e-10, lower_error=1e-14, target_error=1e-12, initial_step=30.0, min_step=1e-5,
+              max_step=1000.0)
+    rt, vt = kepler_propagate(R0, V0, MU, 10 * P)
+    res = prop("AdamsBashforthMoulton", **kw).start(0.0, np.r_[R0, V0]).advance(10 * P)
+    assert res.t == 10 * P
+    assert np.linalg.norm(res.states[0, :3] - rt) / np.linalg.norm(rt) < 5e-9
+    assert np.linalg.norm(res.states[0, 3:] - vt) / np.linalg.norm(vt) < 5e-9
+    # a looser target takes fewer steps and errs more (the step control acts)
+    loose = prop("AdamsBashforthMoulton", **{**kw, "accuracy": 1e-8, "lower_error": 1e-12,
+                                            "target_error": 1e-10}).start(0.0, np.r_[R0, V0]).advance(10 * P)
+    assert loose.nsteps < res.nsteps
+    assert np.linalg.norm(loose.states[0, :3] - rt) > np.linalg.norm(res.states[0, :3] - rt)
+    dt_p = time_to_periapsis(R0, V0, MU)
+    ev = prop("AdamsBashforthMoulton", **kw).start(0.0, np.r_[R0, V0]).advance(2 * P, events=[periapsis()])
+    assert ev.fired == 0 and abs(ev.t - dt_p) < 1e-6
+    with pytest.raises(ValueError, match="LowerError < TargetError < Accuracy"):
+        IntegratorSpec("AdamsBashforthMoulton", accuracy=1e-11, lower_error=1e-13, target_error=1e-11)
