@@ -53,6 +53,9 @@ class OutputManager:
         self._xy: dict[str, tuple[list, dict[str, list]]] = {}
         self._orbit: dict[str, dict[str, list]] = {}
         self._fuel: dict[str, list[dict[str, float]]] = {}
+        #: ReportFile.Filename values set in the mission (the world's; bound by run.py)
+        self.renamed: dict[str, str] = {}
+        self._opened_as: dict[str, str | None] = {}
         checked = res.checked
         self.report_files = checked.of_type("ReportFile")
         self.ephemeris_files = [e for e in checked.of_type("EphemerisFile") if res.get(e, "WriteEphemeris", True)]
@@ -67,7 +70,7 @@ class OutputManager:
     def _path(self, name: str, default: str) -> Path:
         from missionseq.io.paths import safe_output_path
 
-        requested = str(self.res.get(name, "Filename", "") or default)
+        requested = self.renamed.get(name) or str(self.res.get(name, "Filename", "") or default)
         path, warning = safe_output_path(self.out_dir, requested)
         if warning and path.as_posix() not in self.ctx.outputs:
             self.ctx.warnings.append(f"{self.res.span(name, 'Filename')}: warning[W205]: {name}.Filename: {warning}")
@@ -77,7 +80,11 @@ class OutputManager:
 
     def writer(self, rf: str):
         w = self._writers.get(rf)
+        if w is not None and self.renamed.get(rf, self._opened_as.get(rf)) != self._opened_as.get(rf):
+            w.close()  # the mission set rf.Filename: a new file from here on
+            w = None
         if w is None:
+            self._opened_as[rf] = self.renamed.get(rf)
             from missionseq.io.report import ReportFileWriter, parse_delimiter
 
             v = self.res.values[rf]

@@ -64,6 +64,8 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         return world.arrays[ref.owner]
     if k == "string":
         return world.strings[ref.owner]
+    if k == "report_file":
+        return world.report_filenames.get(ref.owner, "")
     if k == "solver":  # GMAT's SolverState (a code) and SolverStatus (its text), GmatGlobal.cpp
         code = float(world.fields.get((ref.owner, "SolverState"), SOLVER_UNUSED))
         return code if ref.name == "SolverState" else SOLVER_STATUS_TEXT.get(code, "Unused")
@@ -121,6 +123,8 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
         world.arrays[ref.owner] = arr.reshape(world.arrays[ref.owner].shape).copy()
     elif k == "string":
         world.strings[ref.owner] = str(value)
+    elif k == "report_file":  # ReportFile.Filename set in the mission: its rows go there from now on
+        world.report_filenames[ref.owner] = str(value)
     elif k == "field":
         if ref.owner in world.spacecraft:
             sc = world.spacecraft[ref.owner]

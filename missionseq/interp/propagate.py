@@ -35,6 +35,8 @@ MAX_EVENT_SPAN_S = 3650.0 * SECONDS_PER_DAY
 #: Ephemeris tables are built around the epochs in use, this far either side (extended on need).
 TABLE_MARGIN_S = 400.0 * SECONDS_PER_DAY
 MAX_CACHED_TABLES = 3
+#: a stopping epoch this close (s) to the start is the start (a ModJulian double resolves ~0.3 us)
+EPOCH_AT_START_S = 1e-5
 ANGLE_PARAMS = ("TA", "MA", "EA", "RAAN", "AOP", "INC")
 _MISSING = object()
 
@@ -444,6 +446,8 @@ class PropagationService:
             checks.append(self._angle_check(ref, names, central, target) if name in ANGLE_PARAMS else None)
         t_stop = None
         if t_candidates:
+            # an epoch at the start to within what a ModJulian float resolves (GMAT: a zero-length stop)
+            t_candidates = [t0 if abs(t - t0) < EPOCH_AT_START_S else t for t in t_candidates]
             ahead = [t for t in t_candidates if (t - t0) * direction >= 0]
             if not ahead:
                 raise RunError("R308", "every epoch stopping condition lies behind the start", s.span)

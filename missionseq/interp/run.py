@@ -73,6 +73,7 @@ def _run_claimed(checked, out_dir, quiet, progress, ephemeris_factory, extra_war
     frames = FrameService(res, body_constants(res), ephemeris_factory)
     world = initial_world(res, frames)
     outputs = OutputManager(res, out_dir, ctx, frames)
+    outputs.renamed = world.report_filenames
     ex = Executor(res, world, frames, ctx, outputs)
     status, error, interrupted = "completed", None, False
     t0 = time.perf_counter()

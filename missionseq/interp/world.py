@@ -98,6 +98,8 @@ class World:
     subscribers_on: dict[str, bool]
     #: epoch each spacecraft's current Propagate started (for ElapsedSecs)
     elapsed_origin: dict[str, float] = field(default_factory=dict)
+    #: ReportFile.Filename set in the mission sequence (report -> file name)
+    report_filenames: dict[str, str] = field(default_factory=dict)
 
     def snapshot(self) -> "World":
         """A deep copy of the spacecraft part (what solver passes restore) and of the fields."""

@@ -1036,7 +1036,7 @@ class _Checker:
             # Sat.DryMass = 3256.8 in the mission sets the spacecraft's field (read back by Sat.DryMass)
             ref = ParamRef("field", ref.owner, "Spacecraft", ref.name)
             self.refs[t] = ref
-        ok = ref.kind in ("variable", "array", "string", "field", "hardware") or (
+        ok = ref.kind in ("variable", "array", "string", "field", "hardware", "report_file") or (
             ref.kind == "sc" and SPACECRAFT_PARAMETERS.get(ref.name, None) is not None
             and SPACECRAFT_PARAMETERS[ref.name].settable)
         if not ok:
@@ -1064,6 +1064,8 @@ class _Checker:
             ref = ParamRef("solver", obj.name, t, parts[1])  # GMAT's status of the solver's latest use
         elif t == "ImpulsiveBurn" and len(parts) == 2 and parts[1] in BURN_PARAMETERS:
             ref = ParamRef("field", obj.name, t, parts[1])
+        elif t == "ReportFile" and len(parts) == 2 and parts[1] == "Filename":
+            ref = ParamRef("report_file", obj.name, t, "Filename")  # set in the mission: later rows go there
         elif t in S.TYPES and len(parts) == 2 and parts[1] in S.TYPES[t].fields:
             spec = S.TYPES[t].fields[parts[1]]
             if spec.kind not in ("real", "integer", "bool"):

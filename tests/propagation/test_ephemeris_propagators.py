@@ -160,6 +160,17 @@ def test_an_ephemeris_propagate_without_stop_takes_one_step_and_leaving_the_span
     assert e.value.code == "R314" and e.value.span.line == 12 and "outside of the span" in e.value.message
 
 
+def test_a_stop_on_the_ephemeris_start_epoch_is_a_zero_length_propagate(tmp_path):
+    # GMAT's ephemeris-compare samples synchronise on the file's first epoch given as A1ModJulian:
+    # the double lands within a microsecond of the start, on either side
+    _write_oem(tmp_path / "kep.oem", np.arange(0.0, 1200.0 + 1.0, 60.0))
+    mjd = float(from_tdb(to_tdb(EPOCH, "UTCGregorian"), "A1ModJulian"))
+    body = SCRIPT.format(epoch="01 Jan 2025 11:00:00.000", file="kep.oem", kind="'CCSDS-OEM'", step=60, extra="",
+                         stop=f"Sat.A1ModJulian = {mjd!r}")
+    v = _run(tmp_path, body)["variables"]
+    assert [v["rx"], v["ry"], v["rz"]] == pytest.approx(R0, abs=1e-6)
+
+
 def test_missing_ephemeris_file_is_a_positioned_error(tmp_path):
     body = SCRIPT.format(epoch=EPOCH, file="nothere.oem", kind="'CCSDS-OEM'", step=60, extra="",
                          stop="Sat.ElapsedSecs = 60")
