@@ -245,11 +245,33 @@ class Executor:
         seed = self.checked.calls.get(s, "")
         if seed.startswith("setseed:"):  # SetSeed(n)
             self.compiler.random.set_seed(float(seed.split(":", 1)[1]))
+        elif seed.startswith("setfile:"):  # Set Sat FI (Data = {...})
+            self._set_from_file(s, *seed.split(":", 1)[1].split("|"))
         elif seed.startswith("getephem:"):  # [e0, x0, e1, x1] = GetEphemStates(...)
             from missionseq.interp.ephem_states import get_ephem_states
 
             get_ephem_states(self, s, *seed.split(":", 1)[1].split("|"))
         return None  # plot-only commands and Global (the checker rejected all others)
+
+    def _set_from_file(self, s: A.OtherCommand, sat: str, src: str, *keys: str) -> None:
+        """GMAT's ``Set``: epoch (UTC), J2000 Cartesian state and Cr of the file's first record."""
+        from missionseq.interp.ephem_sources import find_input
+        from missionseq.io.tvhf import read_tvhf
+        from missionseq.time import to_tdb
+
+        file = find_input(str(self.res.get(src, "Filename", "")), s.span, f"{src}.Filename", code="R113")
+        try:
+            rec = read_tvhf(file)
+        except (OSError, ValueError) as exc:
+            raise RunError("R113", f"Set {sat} {src}: {exc}", s.span) from exc
+        sc = self.world.spacecraft[sat]
+        keys = ("CartesianState", "Cr", "Epoch") if "All" in keys else keys
+        if "Epoch" in keys:
+            sc.epoch = float(to_tdb(rec["epoch_utc"], "UTCGregorian"))
+        if "CartesianState" in keys:
+            sc.rv = np.array(rec["state"], dtype=float)  # J2000 = the internal MJ2000Eq axes about the Earth
+        if "Cr" in keys and rec["cr"] is not None:
+            sc.cr = float(rec["cr"])
 
     # ---------------------------------------------------------------- control flow
     def _if(self, s: A.IfBlock) -> None:

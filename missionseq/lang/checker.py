@@ -704,6 +704,8 @@ class _Checker:
                 pass
             case A.RunCovarianceAnalysis():
                 estimation_check.check_estimator(self, s, self._checked_estimators)
+            case A.OtherCommand() if s.keyword == "Set":
+                self._set_from_file(s)
             case A.OtherCommand() if s.keyword == "Global":
                 pass  # names the objects GMAT functions may use (missionseq.lang.functions); nothing to run
             case A.OtherCommand() if s.keyword == "CallFunction" and _SET_SEED.match(s.text):
@@ -954,6 +956,28 @@ class _Checker:
                                    f"{src}: {', '.join(self.attached.get(src, [])) or 'none'})", s.span)
         self.calls[s] = "spacecraft_copy"
 
+    def _set_from_file(self, s: A.OtherCommand) -> None:
+        """``Set Sat FI`` or ``Set Sat FI (Data = {CartesianState, Cr, Epoch})``: configure a
+        Spacecraft from a FileInterface (GMAT's Set command; TVHF_ASCII files)."""
+        m = _SET_CMD.match(s.text)
+        if m is None:
+            self.bag.error("E112", "Set takes a Spacecraft and a FileInterface, e.g. Set Sat FI or "
+                                   "Set Sat FI (Data = {CartesianState, Epoch})", s.span)
+            return
+        sat, src, data = m.group(1), m.group(2), m.group(3)
+        for name, want in ((sat, "Spacecraft"), (src, "FileInterface")):
+            obj = self.objects.get(name)
+            if obj is None or obj.type_name != want:
+                self.bag.error("E108", f"Set needs a {want}, not '{name}'", s.span, did_you_mean(name, self.objects))
+                return
+        keys = [k.strip().strip("'\"") for k in (data or "All").split(",") if k.strip()]
+        bad = [k for k in keys if k not in _SET_DATA]
+        if bad:
+            self.bag.error("E104", f"Set: Data cannot be {', '.join(bad)}; choose from {', '.join(_SET_DATA)}",
+                           s.span, did_you_mean(bad[0], _SET_DATA))
+            return
+        self.calls[s] = "setfile:" + "|".join([sat, src, *keys])
+
     def _get_ephem_states(self, s: A.OtherCommand, m) -> None:
         """``[e0, x0, e1, x1] = GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', EarthMJ2000Eq)``:
         the first and last epoch and state of the ephemeris of ``Sat`` (its file
@@ -1135,6 +1159,10 @@ class _Checker:
 #: GMAT's built-in GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', CS) with four outputs
 _GET_EPHEM = re.compile(r"\s*\[([^\]]*)\]\s*=\s*GetEphemStates\s*\(\s*'([\w-]+)'\s*,\s*(\w+)\s*,\s*'(\w+)'"
                         r"\s*,\s*(\w+)\s*\)\s*;?\s*$")
+#: ``Set [label] Sat FI [(Data = {keyword, ...})]``: GMAT's Set command from a FileInterface
+_SET_CMD = re.compile(r"\s*(?:'[^']*'\s+)?(\w+)\s+(\w+)\s*(?:\(\s*Data\s*=\s*\{?([^}\)]*)\}?\s*\))?\s*;?\s*$")
+#: the TVHF_ASCII keywords of GMAT's FileInterface (All: every one)
+_SET_DATA = ("All", "CartesianState", "Cr", "Epoch")
 #: ``SetSeed(1)``: GMAT's built-in function that seeds rand() and randn(); a whole number.
 _SET_SEED = re.compile(r"\s*SetSeed\s*\(\s*(\d+(?:\.0*)?)\s*\)\s*;?\s*$")
 

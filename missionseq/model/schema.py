@@ -462,6 +462,11 @@ GMAT_FUNCTION = TypeSpec("GmatFunction", {
     "FunctionPath": _str("", doc="the .gmf file (or its folder), relative to the script"),
 }, doc="A GMAT function (a .gmf file); its calls are expanded in place (see GMAT functions).")
 
+FILE_INTERFACE = TypeSpec("FileInterface", {
+    "Filename": _str("", doc="the file the Set command reads (relative to the working folder, else the script's)"),
+    "Format": _enum("TVHF_ASCII", "TVHF_ASCII", doc="TCOPS Vector Hold File, ASCII (GMAT's only format)"),
+}, doc="A data file the Set command configures a spacecraft from (GMAT's FileInterface).")
+
 #: Types GMAT scripts create that the engine accepts and ignores (one warning each).
 UNMODELLED_TYPES = (
     "OpenFramesInterface", "OpenFramesView", "GroundTrackPlot", "OrbitView3D", "Enhanced3DView",
@@ -477,7 +482,7 @@ TYPES: dict[str, TypeSpec] = {
         LIBRATION_POINT, BARYCENTER, VARIABLE, ARRAY, STRING, REPORT_FILE, EPHEMERIS_FILE, XY_PLOT,
         ORBIT_VIEW, DIFFERENTIAL_CORRECTOR, IPOPT_OPTIMIZER, *_GMAT_OPTIMIZERS.values(),
         UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO, GROUND_STATION, ERROR_MODEL, TRACKING_FILE_SET,
-        BATCH_ESTIMATOR, FORMATION, GMAT_FUNCTION,
+        BATCH_ESTIMATOR, FORMATION, GMAT_FUNCTION, FILE_INTERFACE,
     )
 }
 for _name in UNMODELLED_TYPES:
