@@ -210,8 +210,6 @@ def build_ext(spec: ForceModelSpec, tab_bodies: Sequence[str], orientation, sc_s
     ext = list(_rhs.empty_ext(nsc))
     if spec.gravity is not None:
         g = spec.gravity
-        if spec.central_body not in ("Earth", "Luna"):
-            raise ValueError(f"harmonic gravity needs Earth or Luna as central body, not {spec.central_body}")
         if orientation is None:
             raise ValueError("harmonic gravity needs the central body's orientation table")
         ext[_rhs.X_GRAV] = 1

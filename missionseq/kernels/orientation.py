@@ -300,3 +300,32 @@ class MoonOrientationTable:
         table = ephem.libration_table(t_start, t_end)
         return cls(float(table.t0), float(table.seg_len), np.ascontiguousarray(table.coef[0]))
 
+
+
+@dataclass(frozen=True)
+class IAUOrientationTable(MoonOrientationTable):
+    """A body's linear IAU rotation (GMAT's default planetary orientation, ``GmatDefaults.hpp``:
+    pole ``alpha0 + a1 T``, ``delta0 + d1 T``, prime meridian ``W0 + w1 d``) as Chebyshev
+    segments of the Euler angles ``(90 deg + alpha0, 90 deg - delta0, W)`` that
+    :func:`moon_rotation` turns into ``R3(W) R1(90 - delta0) R3(90 + alpha0)`` (the layout of
+    :class:`MoonOrientationTable`). The angles are linear in time, so two coefficients per
+    segment hold them exactly.
+    """
+
+    @classmethod
+    def build(cls, params: tuple[float, float, float, float, float, float], t_start: float, t_end: float,
+              seg_len: float = 8.0 * 86400.0) -> "IAUOrientationTable":
+        """``params`` = (alpha0 deg, d alpha/dT deg/century, delta0 deg, d delta/dT deg/century,
+        W0 deg, dW/dd deg/day), T in Julian centuries and d in days of TDB past J2000."""
+        a0, a1, d0, d1, w0, w1 = params
+        deg, century, day = math.pi / 180.0, 36525.0 * 86400.0, 86400.0
+        nseg = max(1, int(math.ceil((t_end - t_start) / seg_len)))
+        coef = np.zeros((nseg, 3, 2))
+        slopes = np.array([a1 / century, -d1 / century, w1 / day]) * deg  # rad/s of (phi, theta, psi)
+        for i in range(nseg):
+            mid = t_start + (i + 0.5) * seg_len
+            coef[i, 0, 0] = math.pi / 2 + (a0 + a1 * mid / century) * deg
+            coef[i, 1, 0] = math.pi / 2 - (d0 + d1 * mid / century) * deg
+            coef[i, 2, 0] = (w0 + w1 * mid / day) * deg
+            coef[i, :, 1] = slopes * seg_len / 2.0
+        return cls(float(t_start), float(seg_len), np.ascontiguousarray(coef))

@@ -110,3 +110,22 @@ def test_moon_vs_jplephem_librations(t_start):
         # the PA frame spins at ~2.66e-6 rad/s (27.32-day period)
         w = R @ Rd.T
         assert np.linalg.norm(w) / np.sqrt(2) == pytest.approx(2.0 * np.pi / (27.3217 * DAY), rel=0.05)
+
+
+@pytest.mark.parametrize("body", ["Mars", "Venus", "Jupiter"])
+def test_iau_table_matches_the_frames_iau_rotation(body):
+    """The kernel's IAU table (Chebyshev Euler angles) against the frames package's
+    ``iau_body_rotation`` (GMAT's linear IAU parameters, computed directly)."""
+    from missionseq.frames.orientation import GMAT_IAU_ORIENTATION, iau_body_rotation
+    from missionseq.kernels.orientation import IAUOrientationTable
+
+    t0, t1 = 3.0e8, 3.0e8 + 400 * 86400.0
+    tab = IAUOrientationTable.build(GMAT_IAU_ORIENTATION[body], t0, t1)
+    w0, w1 = GMAT_IAU_ORIENTATION[body][4:]
+    for t in np.linspace(t0, t1, 23):
+        R, Rd = tab.rotation(t)
+        R2, Rd2 = iau_body_rotation(body, t)
+        # both round the prime meridian W (1e6 deg and more, in rad) differently: a few ulps of W
+        tol = 10.0 * np.finfo(float).eps * abs(np.radians(w0 + w1 * t / 86400.0))
+        assert np.abs(R - R2).max() < tol
+        assert np.abs(Rd - Rd2).max() < tol * np.abs(Rd2).max()  # the same rounding, times the spin rate

@@ -133,3 +133,33 @@ def test_stm_two_body_against_analytic_kepler():
     phi = prop.start(0.0, y0, stm=True).advance(dt).stm[0]
     fd = central_differences(lambda y: np.concatenate(kepler_propagate(y[:3], y[3:], MU, dt)), y0, 1e-2, 1e-5)
     assert np.abs(phi - fd).max() / np.abs(fd).max() < 1e-8
+
+
+def test_mars_j2_in_gmats_iau_axes_against_scipy():
+    """Harmonics about Mars: the field turns with GMAT's linear IAU rotation of Mars (the frames
+    package's ``iau_body_rotation``, written independently of the kernel's Chebyshev table)."""
+    from missionseq.frames.orientation import iau_body_rotation
+
+    mu, re, j2 = 42828.37, 3396.0, 1.9555e-3  # Mars (GMAT's mu and radius; J2 of the Mars50c class)
+    C = np.zeros((3, 3))
+    C[2, 0] = -j2 / np.sqrt(5.0)
+    field_ = GravityField("MarsJ2", mu, re, C, np.zeros((3, 3)), 2, 0)
+    fm = ForceModelSpec("Mars", gravity=field_)
+    t1 = T0 + 86400.0
+    prop = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-12), fm), None, (T0, t1))
+    y0 = np.array([4000.0, 0.0, 1500.0, 0.0, 2.9, 1.4])
+    res = prop.start(T0, y0).advance(t1)
+
+    def f(t, y):
+        R, _ = iau_body_rotation("Mars", t)
+        rb = R @ y[:3]
+        x, yy, z = rb
+        r = np.linalg.norm(rb)
+        k = 1.5 * j2 * mu * re**2 / r**5
+        abf = -k * np.array([x * (1 - 5 * z * z / r**2), yy * (1 - 5 * z * z / r**2), z * (3 - 5 * z * z / r**2)])
+        return np.r_[y[3:], -mu * y[:3] / np.linalg.norm(y[:3]) ** 3 + R.T @ abf]
+
+    ref = solve_ivp(f, (T0, t1), y0, method="DOP853", rtol=1e-12, atol=1e-10).y[:, -1]
+    assert np.linalg.norm(res.states[0, :3] - ref[:3]) < 1e-3  # km
+    kep = Propagator(PropagatorSpec(IntegratorSpec(accuracy=1e-12), ForceModelSpec("Mars"))).start(T0, y0).advance(t1)
+    assert np.linalg.norm(kep.states[0, :3] - ref[:3]) > 10.0  # J2 acts
