@@ -95,6 +95,7 @@ class Executor:
         self.compiler = Compiler(res.checked, frames)
         self.outputs = outputs
         self.propagation = PropagationService(self)
+        self._elapsed_memo: dict = {}  # While block -> spacecraft whose elapsed time its condition reads
         self.handlers: dict[type, Callable] = {
             A.Assign: self._assign, A.Propagate: self.propagation.execute, A.Maneuver: self._maneuver,
             A.FiniteBurnToggle: self.propagation.toggle_finite_burn, A.Vary: self._vary, A.Achieve: self._achieve,
@@ -304,11 +305,33 @@ class Executor:
         seed = self.checked.calls.get(s, "")
         if seed.startswith("setseed:"):  # SetSeed(n)
             self.compiler.random.set_seed(float(seed.split(":", 1)[1]))
+        elif seed.startswith("setfile:"):  # Set Sat FI (Data = {...})
+            self._set_from_file(s, *seed.split(":", 1)[1].split("|"))
         elif seed.startswith("getephem:"):  # [e0, x0, e1, x1] = GetEphemStates(...)
             from missionseq.interp.ephem_states import get_ephem_states
 
             get_ephem_states(self, s, *seed.split(":", 1)[1].split("|"))
         return None  # plot-only commands and Global (the checker rejected all others)
+
+    def _set_from_file(self, s: A.OtherCommand, sat: str, src: str, *keys: str) -> None:
+        """GMAT's ``Set``: epoch (UTC), J2000 Cartesian state and Cr of the file's first record."""
+        from missionseq.interp.ephem_sources import find_input
+        from missionseq.io.tvhf import read_tvhf
+        from missionseq.time import to_tdb
+
+        file = find_input(str(self.res.get(src, "Filename", "")), s.span, f"{src}.Filename", code="R113")
+        try:
+            rec = read_tvhf(file)
+        except (OSError, ValueError) as exc:
+            raise RunError("R113", f"Set {sat} {src}: {exc}", s.span) from exc
+        sc = self.world.spacecraft[sat]
+        keys = ("CartesianState", "Cr", "Epoch") if "All" in keys else keys
+        if "Epoch" in keys:
+            sc.epoch = float(to_tdb(rec["epoch_utc"], "UTCGregorian"))
+        if "CartesianState" in keys:
+            sc.rv = np.array(rec["state"], dtype=float)  # J2000 = the internal MJ2000Eq axes about the Earth
+        if "Cr" in keys and rec["cr"] is not None:
+            sc.cr = float(rec["cr"])
 
     # ---------------------------------------------------------------- control flow
     def _if(self, s: A.IfBlock) -> None:
@@ -318,6 +341,10 @@ class Executor:
 
     def _while(self, s: A.WhileBlock) -> None:
         cond = self.compiler.cond(s.condition)
+        # GMAT (While::Execute) restarts the ElapsedSecs/ElapsedDays in a While condition when the
+        # loop is entered: they count from the spacecraft's epoch there
+        for owner in self._elapsed_owners(s):
+            self.world.elapsed_origin[owner] = self.world.spacecraft[owner].epoch
         n = 0
         tangent = self.ctx.tangent
         while (tangent is None or tangent.condition(s) is None) and cond(self.world):
@@ -325,6 +352,28 @@ class Executor:
             n += 1
             if n > 10_000_000:
                 raise RunError("R109", "While loop ran 10 million times; stopping", s.span)
+
+    def _elapsed_owners(self, s: A.WhileBlock) -> list[str]:
+        """Spacecraft whose ElapsedSecs/ElapsedDays the condition of ``s`` reads (memoised)."""
+        memo = self._elapsed_memo
+        if s not in memo:
+            import dataclasses
+
+            owners: list[str] = []
+
+            def walk(node) -> None:
+                ref = self.checked.refs.get(node) if isinstance(node, A.Name) else None
+                if ref is not None and ref.kind == "sc" and ref.name in ("ElapsedSecs", "ElapsedDays"):
+                    owners.append(ref.owner)
+                for f in dataclasses.fields(node):
+                    v = getattr(node, f.name)
+                    for item in (v if isinstance(v, tuple) else (v,)):
+                        if isinstance(item, A._Node):
+                            walk(item)
+
+            walk(s.condition)
+            memo[s] = sorted(set(owners))
+        return memo[s]
 
     def _for(self, s: A.ForBlock) -> None:
         start = self.scalar(s.start, "For start")

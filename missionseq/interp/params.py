@@ -64,6 +64,8 @@ def read(ref: ParamRef, world: World, frames: FrameService):
         return world.arrays[ref.owner]
     if k == "string":
         return world.strings[ref.owner]
+    if k == "report_file":
+        return world.report_filenames.get(ref.owner, "")
     if k == "solver":  # GMAT's SolverState (a code) and SolverStatus (its text), GmatGlobal.cpp
         code = float(world.fields.get((ref.owner, "SolverState"), SOLVER_UNUSED))
         return code if ref.name == "SolverState" else SOLVER_STATUS_TEXT.get(code, "Unused")
@@ -83,16 +85,19 @@ def read(ref: ParamRef, world: World, frames: FrameService):
     name = ref.name
     if name in _CART and frames.is_internal(ref.dep):  # the internal frame: no transformation
         return float(sc.rv[_CART[name]])
-    if name == "ElapsedSecs":
-        return sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)
-    if name == "ElapsedDays":
-        return (sc.epoch - world.elapsed_origin.get(ref.owner, sc.epoch)) / SECONDS_PER_DAY
+    if name in ("ElapsedSecs", "ElapsedDays"):  # A.1 (= TT) seconds, as GMAT counts them
+        from missionseq.time import tt_seconds
+
+        secs = tt_seconds(sc.epoch) - tt_seconds(world.elapsed_origin.get(ref.owner, sc.epoch))
+        return secs / SECONDS_PER_DAY if name == "ElapsedDays" else secs
     if name.endswith("ModJulian") or name.endswith("Gregorian"):
         return from_tdb(sc.epoch, name)
     if name == "Epoch":
         return from_tdb(sc.epoch, sc.date_format)
     if name == "DateFormat":
         return sc.date_format
+    if name == "EphemerisName":
+        return sc.ephemeris_name
     if name == "CurrA1MJD":
         return from_tdb(sc.epoch, "A1ModJulian")
     if name == "TotalMass":
@@ -118,6 +123,8 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
         world.arrays[ref.owner] = arr.reshape(world.arrays[ref.owner].shape).copy()
     elif k == "string":
         world.strings[ref.owner] = str(value)
+    elif k == "report_file":  # ReportFile.Filename set in the mission: its rows go there from now on
+        world.report_filenames[ref.owner] = str(value)
     elif k == "field":
         if ref.owner in world.spacecraft:
             sc = world.spacecraft[ref.owner]
@@ -151,6 +158,8 @@ def write(ref: ParamRef, value, world: World, frames: FrameService) -> None:
             raise RunError("R104", f"{ref.owner}.DateFormat cannot be {value!r}; choose one of "
                                    f"{', '.join(EPOCH_FORMATS)}")
         world.spacecraft[ref.owner].date_format = str(value)
+    elif k == "sc" and ref.name == "EphemerisName":
+        world.spacecraft[ref.owner].ephemeris_name = str(value)
     elif k == "sc" and ref.name == "Epoch":
         sc = world.spacecraft[ref.owner]
         write(ParamRef("sc", ref.owner, ref.owner_type, sc.date_format), value, world, frames)

@@ -7,8 +7,9 @@ GMAT's semantics kept here:
   set; a ``Propagator`` without ``FM`` is an Earth point mass with RungeKutta89;
 - ``CentralBody = Earth; PointMasses = {Earth, Luna, Sun}`` lists the central body among the point
   masses (its gravity is the central term);
-- ``ElapsedSecs``/``ElapsedDays`` count from the start of this ``Propagate``; with ``BackProp`` a
-  positive value is taken as that much time backwards;
+- ``ElapsedSecs``/``ElapsedDays`` in a stopping condition count from the start of this
+  ``Propagate``, in A.1 (= TT) seconds as GMAT does; with ``BackProp`` a positive value is taken
+  as that much time backwards;
 - a parameter stop fires on the first crossing of its value after the start (a condition already
   met at the start does not stop the propagation at once).
 """
@@ -24,15 +25,18 @@ from missionseq.interp.params import SECONDS_PER_DAY, orbit_values
 from missionseq.lang import ast as A
 from missionseq.lang.diagnostics import RunError
 from missionseq.model.parameters import SPACECRAFT_PARAMETERS, ParamRef
+from missionseq.propagation.ephemeris import EPHEMERIS_TYPES
 from missionseq.propagation.events import Event
 from missionseq.propagation.propagator import Propagator
-from missionseq.time import to_tdb
+from missionseq.time import tdb_from_tt_seconds, to_tdb, tt_seconds
 
 #: Propagation with only event stops is bounded so a condition that is never met ends clearly.
 MAX_EVENT_SPAN_S = 3650.0 * SECONDS_PER_DAY
 #: Ephemeris tables are built around the epochs in use, this far either side (extended on need).
 TABLE_MARGIN_S = 400.0 * SECONDS_PER_DAY
 MAX_CACHED_TABLES = 3
+#: a stopping epoch this close (s) to the start is the start (a ModJulian double resolves ~0.3 us)
+EPOCH_AT_START_S = 1e-5
 ANGLE_PARAMS = ("TA", "MA", "EA", "RAAN", "AOP", "INC")
 _MISSING = object()
 
@@ -42,6 +46,8 @@ class _PropSetup:
     spec: object
     central: str
     has_table: bool
+    #: an ephemeris propagator (Type CCSDS-OEM, STK, SPK, SPICESGP4): its type, else ""
+    ephemeris: str = ""
 
 
 class PropagationService:
@@ -56,6 +62,8 @@ class PropagationService:
         self._plans: dict[tuple, list[tuple]] = {}
         self._tank_names: dict[tuple, list[str]] = {}
         self._power: dict[str, float] = {}
+        #: ephemeris sources read: (type, spacecraft, EphemerisName) -> source
+        self._sources: dict[tuple, object] = {}
 
     # ---------------------------------------------------------------- specs
     def setup(self, prop_name: str) -> _PropSetup:
@@ -67,11 +75,13 @@ class PropagationService:
 
     def _build_setup(self, prop_name: str) -> _PropSetup:
         from missionseq.ephem.constants import BodyConstants
-        from missionseq.dynamics.forces import ForceModelSpec, SRPSpec
+        from missionseq.dynamics.forces import DragSpec, ForceModelSpec, SRPSpec
         from missionseq.propagation.spec import IntegratorSpec, PropagatorSpec
 
         res = self.ex.res
         pv = res.values[prop_name]
+        if str(pv["Type"]) in EPHEMERIS_TYPES:
+            return _PropSetup(None, str(pv.get("CentralBody") or "Earth"), False, str(pv["Type"]))
         fm_name = pv.get("FM")
         consts = {b: BodyConstants(b, c["mu"], c["radius"], c.get("flattening", 0.0))
                   for b, c in self.ex.frames.constants.items()}
@@ -98,9 +108,17 @@ class PropagationService:
             if fv.get("SRP"):
                 srp = SRPSpec(flux_w_m2=float(fv.get("SRP.Flux", 1367.0)),
                               au_km=float(fv.get("SRP.Nominal_Sun", 149597870.691)))
+            drag = None
+            atmosphere = str(fv.get("Drag.AtmosphereModel") or "None")
+            if atmosphere != "None":
+                if central != "Earth":
+                    raise RunError("R304", f"{fm_name}: drag ({atmosphere}) is modelled about the Earth only, not "
+                                           f"{central}", res.span(fm_name, "Drag.AtmosphereModel"))
+                drag = DragSpec(atmosphere, f107=float(fv.get("Drag.F107", 150.0)),
+                                f107a=float(fv.get("Drag.F107A", 150.0)), kp=float(fv.get("Drag.MagneticIndex", 3.0)))
             fm = ForceModelSpec(central_body=central, point_masses=tuple(b for b in points if b != central),
                                 constants=consts, error_control=str(fv.get("ErrorControl") or "RSSStep"),
-                                gravity=gravity, srp=srp)
+                                gravity=gravity, srp=srp, drag=drag)
         else:
             central = "Earth"
             fm = ForceModelSpec(central_body="Earth", constants=consts)
@@ -108,10 +126,11 @@ class PropagationService:
             ig = IntegratorSpec(type=str(pv["Type"]), accuracy=float(pv["Accuracy"]),
                                 initial_step=float(pv["InitialStepSize"]), min_step=float(pv["MinStep"]),
                                 max_step=float(pv["MaxStep"]), max_step_attempts=int(pv["MaxStepAttempts"]),
-                                stop_if_accuracy_violated=bool(pv["StopIfAccuracyIsViolated"]))
+                                stop_if_accuracy_violated=bool(pv["StopIfAccuracyIsViolated"]),
+                                lower_error=float(pv["LowerError"]), target_error=float(pv["TargetError"]))
         except ValueError as exc:
             raise RunError("R303", f"{prop_name}: {exc}", res.span(prop_name)) from exc
-        needs_span = bool(fm.point_masses) or fm.gravity is not None or fm.srp is not None
+        needs_span = bool(fm.point_masses) or fm.gravity is not None or fm.srp is not None or fm.drag is not None
         return _PropSetup(PropagatorSpec(integrator=ig, force_model=fm), central, needs_span)
 
     def _gravity(self, fm_name: str, body: str):
@@ -166,35 +185,38 @@ class PropagationService:
         prop_name = s.groups[0].propagator
         names = [n for g in s.groups for sc in g.spacecraft for n in ex.checked.members(sc.parts[0])]
         sats = [ex.world.spacecraft[n] for n in names]
+        if self.setup(prop_name).ephemeris:
+            self._execute_ephemeris(s, prop_name, names, sats)
+            return
         t0 = sats[0].epoch
         if any(abs(sc.epoch - t0) > 1e-6 for sc in sats):
             raise RunError("R306", "spacecraft propagated together must be at the same epoch", s.span)
         direction = -1 if s.backprop else 1
         t_stop, events, checks = self._stops(s, names, t0, direction)
         setup = self.setup(prop_name)
-        for n in names:
-            ex.world.elapsed_origin[n] = t0
-        if t_stop is None and not events:
-            return  # GMAT: a Propagate without stopping conditions takes one step; we take none
-        bound = t_stop if t_stop is not None else t0 + direction * MAX_EVENT_SPAN_S
+        one_step = t_stop is None and not events  # GMAT: a Propagate without stopping condition takes one step
+        bound = t_stop if t_stop is not None else t0 + direction * (
+            2.0 * setup.spec.integrator.max_step if one_step else MAX_EVENT_SPAN_S)
         prop = self.propagator(prop_name, min(t0, bound), max(t0, bound))
         states = np.array([self._to_central(sc.rv, t0, setup.central) for sc in sats])
         masses = np.array([sc.total_mass for sc in sats])
         thrust, limits = self._thrust(sats, s.span)
         srp = np.array([[sc.cr, sc.srp_area] for sc in sats]) if setup.spec.force_model.srp is not None else None
+        drag = np.array([[sc.cd, sc.drag_area] for sc in sats]) if setup.spec.force_model.drag is not None else None
         tangent = ex.ctx.tangent  # a solver's tangent pass (missionseq.interp.tangent), or None
         tangent = tangent if tangent is not None and tangent.tracks(names) else None
         start = (states.copy(), masses.copy()) if tangent is not None else None
         # the tangent pass asks for the thrust-parameter / initial-mass sensitivities it needs
         sens = tangent.sensitivity_keys(names, thrust) if tangent is not None else None
         run = prop.start(t0, states, masses, thrust=thrust, mass_limits=limits, srp=srp, stm=tangent is not None,
-                         sensitivities=sens)
+                         sensitivities=sens, drag=drag)
         bar = self._progress(t0, bound)
         try:
             while True:
                 try:
                     out = run.advance(t_stop if t_stop is not None else bound, events, direction,
-                                      record=self._recording(names), progress=bar.set_time if bar else None)
+                                      record=self._recording(names), progress=bar.set_time if bar else None,
+                                      max_steps=1 if one_step else None)
                 except RunError as exc:
                     result = getattr(exc, "result", None)
                     if result is not None:
@@ -204,7 +226,7 @@ class PropagationService:
                 if tangent is not None:
                     tangent.segment(out.stm, out.sens)
                 if out.fired is None:
-                    if t_stop is None:
+                    if t_stop is None and not one_step:
                         raise RunError("R307", "no stopping condition was met within 10 years of propagation",
                                        s.span)
                     break
@@ -212,13 +234,98 @@ class PropagationService:
                     break
                 # a wrap-around of an angle, not a real crossing: continue past it
                 run = prop.start(out.t, out.states, out.masses, thrust=thrust, mass_limits=limits, srp=srp,
-                                 stm=tangent is not None, sensitivities=sens)
+                                 stm=tangent is not None, sensitivities=sens, drag=drag)
             if tangent is not None:
                 tangent.propagated(run, out, None if out.fired is None else events[out.fired], setup.central,
                                    t0, *start)
         finally:
             if bar:
                 bar.close()
+
+    # ---------------------------------------------------------------- ephemeris propagators
+    def _ephemeris_source(self, prop_name: str, name: str, kind: str, span):
+        from missionseq.interp.ephem_sources import load_source
+
+        sc = self.ex.world.spacecraft[name]
+        key = (kind, name, sc.ephemeris_name)
+        if key not in self._sources:
+            self._sources[key] = load_source(self.ex, name, kind, span)
+        return self._sources[key]
+
+    def _ephemeris_start(self, prop_name: str, sc, source, kind: str, span) -> float:
+        """GMAT's start epoch of an ephemeris propagation (EphemerisPropagator::Initialize): a
+        spacecraft not yet moved by an ephemeris propagator starts at ``StartEpoch``
+        (``EphemStart``: the ephemeris' first epoch; ``FromSpacecraft``: its own epoch, but not
+        before the ephemeris starts; else that epoch in ``EpochFormat``); afterwards at its own
+        epoch. SPICESGP4 starts at the spacecraft's epoch, or the TLE's if the spacecraft keeps
+        GMAT's default epoch."""
+        from missionseq.time import to_tdb
+
+        if sc.ephem_propagated:
+            return sc.epoch
+        if kind == "SPICESGP4":
+            return source.epoch if abs(sc.epoch - float(to_tdb(21545.0, "TAIModJulian"))) < 1e-6 else sc.epoch
+        pv = self.ex.res.values[prop_name]
+        start = str(pv.get("StartEpoch") or "EphemStart").strip()
+        if start == "EphemStart":
+            return source.span[0]
+        if start == "FromSpacecraft":
+            return max(sc.epoch, source.span[0])
+        fmt = str(pv.get("EpochFormat") or "A1ModJulian")
+        try:
+            return float(to_tdb(start if fmt.endswith("Gregorian") else float(start), fmt))
+        except (ValueError, TypeError, RunError) as exc:
+            raise RunError("R314", f"{prop_name}.StartEpoch = {start!r} is not an epoch in {fmt} "
+                                   "(or EphemStart, FromSpacecraft)", self.ex.res.span(prop_name, "StartEpoch")) from exc
+
+    def _execute_ephemeris(self, s: A.Propagate, prop_name: str, names, sats) -> None:
+        """A Propagate with an ephemeris propagator: one spacecraft, stepped along its ephemeris
+        every ``StepSize`` seconds; without stopping condition it takes one step (as in GMAT)."""
+        from missionseq.propagation.ephemeris import EphemerisRun
+
+        ex = self.ex
+        setup = self.setup(prop_name)
+        kind = setup.ephemeris
+        if len(names) != 1:
+            raise RunError("R305", f"{prop_name} (Type = {kind}) propagates one spacecraft per Propagate, as in "
+                                   f"GMAT; it was given {len(names)}", s.span)
+        if ex.ctx.tangent is not None and ex.ctx.tangent.tracks(names):
+            raise RunError("R315", f"{prop_name} (Type = {kind}) carries no state transition matrix: a solver "
+                                   "cannot vary what an ephemeris propagation depends on", s.span)
+        name, sc = names[0], sats[0]
+        source = self._ephemeris_source(prop_name, name, kind, s.span)
+        central = setup.central
+        t0 = self._ephemeris_start(prop_name, sc, source, kind, s.span)
+        shift = None
+        if source.center != central:
+            frames = ex.frames
+
+            def shift(t, a=source.center, b=central):
+                return frames._origin_state(a, t) - frames._origin_state(b, t)
+        step = float(ex.res.values[prop_name].get("StepSize", 300.0))
+        if kind == "SPICESGP4" and "StepSize" not in ex.res.spans.get(prop_name, {}):
+            step = float(ex.res.values[prop_name].get("InitialStepSize", 60.0))  # GMAT's TLE samples set this
+        try:
+            run = EphemerisRun(source, t0, step, sc.total_mass, shift, label=prop_name,
+                               clock=(tt_seconds, tdb_from_tt_seconds))
+        except RunError as exc:
+            raise self._positioned(exc, s) from exc
+        if t0 != sc.epoch:  # the spacecraft jumps to the ephemeris' start
+            sc.epoch = t0
+            sc.rv = self._from_central(run.states, np.array([t0]), central)[0].copy()
+        sc.ephem_propagated = True
+        direction = -1 if s.backprop else 1
+        t_stop, events, checks = self._stops(s, names, t0, direction)
+        masses = np.array([sc.total_mass])
+        while True:
+            try:
+                out = run.advance(t_stop, events, direction, record=self._recording(names),
+                                  one_step=t_stop is None and not events)
+            except RunError as exc:
+                raise self._positioned(exc, s) from exc
+            self._finish(names, sats, out, central, masses)
+            if out.fired is None or checks[out.fired] is None or checks[out.fired](out.t, out.states):
+                break
 
     def _recording(self, names=()) -> bool:
         """Keep the steps only if an output that is on receives them (memory flat otherwise)."""
@@ -316,7 +423,8 @@ class PropagationService:
                 if secs * direction < 0:
                     raise RunError("R308", f"{st.param.dotted} = {v:g} points against the propagation direction",
                                    st.span)
-                t_candidates.append(t0 + secs)
+                # GMAT counts elapsed time in A.1 seconds (the rate of TT), not TDB seconds
+                t_candidates.append(tdb_from_tt_seconds(tt_seconds(t0) + secs))
                 continue
             if name.endswith("ModJulian") or name == "CurrA1MJD":
                 v = ex.scalar(st.value, "the stopping epoch")
@@ -338,6 +446,8 @@ class PropagationService:
             checks.append(self._angle_check(ref, names, central, target) if name in ANGLE_PARAMS else None)
         t_stop = None
         if t_candidates:
+            # an epoch at the start to within what a ModJulian float resolves (GMAT: a zero-length stop)
+            t_candidates = [t0 if abs(t - t0) < EPOCH_AT_START_S else t for t in t_candidates]
             ahead = [t for t in t_candidates if (t - t0) * direction >= 0]
             if not ahead:
                 raise RunError("R308", "every epoch stopping condition lies behind the start", s.span)

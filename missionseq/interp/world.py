@@ -42,6 +42,11 @@ class SpacecraftState:
     active_burns: list[str] = field(default_factory=list)
     #: the format ``Sat.Epoch`` is read and set in (the resource's DateFormat; set in the mission)
     date_format: str = "TAIModJulian"
+    #: ``Sat.EphemerisName`` (settable in the mission sequence)
+    ephemeris_name: str = ""
+    #: an ephemeris propagator moved this spacecraft (GMAT's HasEphemPropagated: later ephemeris
+    #: Propagates start from the spacecraft's epoch, not from the ephemeris start)
+    ephem_propagated: bool = False
 
     @property
     def total_mass(self) -> float:
@@ -95,6 +100,8 @@ class World:
     subscribers_on: dict[str, bool]
     #: epoch each spacecraft's current Propagate started (for ElapsedSecs)
     elapsed_origin: dict[str, float] = field(default_factory=dict)
+    #: ReportFile.Filename set in the mission sequence (report -> file name)
+    report_filenames: dict[str, str] = field(default_factory=dict)
 
     def snapshot(self) -> "World":
         """A deep copy of the spacecraft part (what solver passes restore) and of the fields."""

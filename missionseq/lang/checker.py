@@ -25,7 +25,7 @@ E114    command the engine cannot execute
 E115    stopping condition problem (no value; spacecraft not propagated)
 E116    bad ``Create Array`` dimensions / index
 E117    incomplete orbit-determination setup for ``RunCovarianceAnalysis``, ``RunSimulator`` or ``RunEstimator`` (no measurements, propagator, span, data file, error model or noise)
-E118    a value that needs physics missionseq does not model (drag, tides, relativity, user forces, blow-down)
+E118    a value that needs physics missionseq does not model (Jacchia-Roberts drag, tides, relativity, user forces, blow-down)
 W201    unknown resource type (accepted, ignored)
 W202    GUI-only field (ignored)
 W203    plot-only command (ignored)
@@ -36,6 +36,7 @@ W207    a real GMAT field missionseq does not model (attitude, estimation, mass 
 W208    the script has no mission sequence: a run executes nothing
 W209    a power system: only InitialMaxPower is modelled
 W210    a thruster with several tanks: fuel drawn in list order, not by MixRatio
+W211    drag: MSISE90 computed with NRLMSISE-00; space-weather files not read (constant fluxes used)
 ======  =====================================================================
 """
 from __future__ import annotations
@@ -168,6 +169,7 @@ class _Checker:
         self._collect_hardware()
         self._check_epochs()
         self._check_tank_lists()
+        self._check_drag()
         for name in [n for n, o in self.objects.items() if o.type_name == "Formation"]:
             for path, value, _span in self.assignments.get(name, []):
                 if path == ("Add",):
@@ -233,6 +235,33 @@ class _Checker:
                                       "from them in the order listed (each until empty), not split by MixRatio as "
                                       "GMAT does; the total mass and the trajectory are the same, the tanks' "
                                       "FuelMass differ", tanks[-1].span)
+
+    def _check_drag(self) -> None:
+        """Drag settings computed otherwise than GMAT would (W211): MSISE90 is NRLMSISE-00 here, and
+        space-weather files are not read (the constant F107, F107A and MagneticIndex are used)."""
+        files = ("CSSISpaceWeatherFile", "SchattenFile")
+        for name, assigns in self.assignments.items():
+            if self.objects[name].type_name != "ForceModel":
+                continue
+            last = {path: (v, sp) for path, v, sp in assigns}
+            model = last.get(("Drag", "AtmosphereModel"))
+            text = self._bare_name(model[0]) if model is not None else None
+            if text is None or text.lower() == "none":
+                continue
+            if text.lower() == "msise90":
+                self.bag.warn("W211", f"{name}.Drag.AtmosphereModel = MSISE90 is computed with NRLMSISE-00 (the "
+                                      "Fortran model of the pymsis package; missionseq has no MSIS-86/90), "
+                                      "densities differ by a few per cent", model[1])
+            weather = [f for f in ("HistoricWeatherSource", "PredictedWeatherSource")
+                       if ("Drag", f) in last and (self._bare_name(last[("Drag", f)][0]) or "").lower()
+                       not in ("constantfluxandgeomag", "")]
+            weather += [f for f in files if ("Drag", f) in last and not weather]
+            if weather:
+                vals = {f: self._literal_number(last[("Drag", f)][0]) if ("Drag", f) in last else d
+                        for f, d in (("F107", 150.0), ("F107A", 150.0), ("MagneticIndex", 3.0))}
+                shown = ", ".join(f"{f} = {v:g}" if v is not None else f for f, v in vals.items())
+                self.bag.warn("W211", f"{name}: space-weather files are not read; drag uses the constant "
+                                      f"{shown}", last[("Drag", weather[0])][1])
 
     def _epoch_literal(self, ref: ParamRef | None, value: A.Expr | None) -> None:
         """A literal given to an epoch parameter in the mission (``Sat.UTCGregorian = '...'``, a stop)."""
@@ -693,6 +722,8 @@ class _Checker:
                 estimation_check.check_simulator(self, s, self._checked_estimators)
             case A.RunEstimator():
                 estimation_check.check_run_estimator(self, s, self._checked_estimators)
+            case A.OtherCommand() if s.keyword == "Set":
+                self._set_from_file(s)
             case A.OtherCommand() if s.keyword == "Global":
                 pass  # names the objects GMAT functions may use (missionseq.lang.functions); nothing to run
             case A.OtherCommand() if s.keyword == "CallFunction" and _SET_SEED.match(s.text):
@@ -948,13 +979,37 @@ class _Checker:
                                    f"{src}: {', '.join(self.attached.get(src, [])) or 'none'})", s.span)
         self.calls[s] = "spacecraft_copy"
 
+    def _set_from_file(self, s: A.OtherCommand) -> None:
+        """``Set Sat FI`` or ``Set Sat FI (Data = {CartesianState, Cr, Epoch})``: configure a
+        Spacecraft from a FileInterface (GMAT's Set command; TVHF_ASCII files)."""
+        m = _SET_CMD.match(s.text)
+        if m is None:
+            self.bag.error("E112", "Set takes a Spacecraft and a FileInterface, e.g. Set Sat FI or "
+                                   "Set Sat FI (Data = {CartesianState, Epoch})", s.span)
+            return
+        sat, src, data = m.group(1), m.group(2), m.group(3)
+        for name, want in ((sat, "Spacecraft"), (src, "FileInterface")):
+            obj = self.objects.get(name)
+            if obj is None or obj.type_name != want:
+                self.bag.error("E108", f"Set needs a {want}, not '{name}'", s.span, did_you_mean(name, self.objects))
+                return
+        keys = [k.strip().strip("'\"") for k in (data or "All").split(",") if k.strip()]
+        bad = [k for k in keys if k not in _SET_DATA]
+        if bad:
+            self.bag.error("E104", f"Set: Data cannot be {', '.join(bad)}; choose from {', '.join(_SET_DATA)}",
+                           s.span, did_you_mean(bad[0], _SET_DATA))
+            return
+        self.calls[s] = "setfile:" + "|".join([sat, src, *keys])
+
     def _get_ephem_states(self, s: A.OtherCommand, m) -> None:
         """``[e0, x0, e1, x1] = GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', EarthMJ2000Eq)``:
-        the first and last epoch and state of the OEM file named by ``Sat.EphemerisName``."""
+        the first and last epoch and state of the ephemeris of ``Sat`` (its file
+        ``Sat.EphemerisName``, which the mission may set, or its SPK kernels); read at run time."""
         outs = [o for o in re.split(r"[\s,]+", m.group(1)) if o]
         kind, sat, fmt, cs = m.group(2), m.group(3), m.group(4), m.group(5)
-        if kind != "CCSDS-OEM":
-            self.bag.error("E114", f"GetEphemStates reads only 'CCSDS-OEM' files here, not '{kind}'", s.span)
+        if kind not in ("CCSDS-OEM", "STK", "SPK"):
+            self.bag.error("E114", f"GetEphemStates reads 'CCSDS-OEM', 'STK' and 'SPK' ephemerides here, not '{kind}'",
+                           s.span)
             return
         if fmt not in S.EPOCH_FORMATS:
             self.bag.error("E104", f"GetEphemStates: '{fmt}' is not an epoch format", s.span,
@@ -968,11 +1023,6 @@ class _Checker:
         if cobj is None or cobj.type_name != "CoordinateSystem":
             self.bag.error("E108", f"GetEphemStates needs a coordinate system, not '{cs}'", s.span)
             return
-        path = next((st.value.value for st in self.script.resources if isinstance(st, A.FieldAssign)
-                     and st.target.parts == (sat, "EphemerisName") and isinstance(st.value, A.String)), None)
-        if path is None:
-            self.bag.error("E104", f"GetEphemStates: {sat}.EphemerisName (the OEM file) is not set", s.span)
-            return
         want = ("String" if fmt.endswith("Gregorian") else "Variable", "Array", "String" if fmt.endswith("Gregorian")
                 else "Variable", "Array")
         if len(outs) != 4:
@@ -985,7 +1035,7 @@ class _Checker:
                 self.bag.error("E108", f"GetEphemStates: output '{o}' must be a {t}{' [6,1]' if t == 'Array' else ''}",
                                s.span)
                 return
-        self.calls[s] = "getephem:" + "|".join([path, fmt, cs, *outs])
+        self.calls[s] = "getephem:" + "|".join([kind, sat, fmt, cs, *outs])
 
     def _gui_field(self, t) -> str | None:
         """``Sat.OrbitColor = Red`` in the mission sequence: the field's name if it is GUI-only."""
@@ -1033,7 +1083,7 @@ class _Checker:
             # Sat.DryMass = 3256.8 in the mission sets the spacecraft's field (read back by Sat.DryMass)
             ref = ParamRef("field", ref.owner, "Spacecraft", ref.name)
             self.refs[t] = ref
-        ok = ref.kind in ("variable", "array", "string", "field", "hardware") or (
+        ok = ref.kind in ("variable", "array", "string", "field", "hardware", "report_file") or (
             ref.kind == "sc" and SPACECRAFT_PARAMETERS.get(ref.name, None) is not None
             and SPACECRAFT_PARAMETERS[ref.name].settable)
         if not ok:
@@ -1061,6 +1111,8 @@ class _Checker:
             ref = ParamRef("solver", obj.name, t, parts[1])  # GMAT's status of the solver's latest use
         elif t == "ImpulsiveBurn" and len(parts) == 2 and parts[1] in BURN_PARAMETERS:
             ref = ParamRef("field", obj.name, t, parts[1])
+        elif t == "ReportFile" and len(parts) == 2 and parts[1] == "Filename":
+            ref = ParamRef("report_file", obj.name, t, "Filename")  # set in the mission: later rows go there
         elif t in S.TYPES and len(parts) == 2 and parts[1] in S.TYPES[t].fields:
             spec = S.TYPES[t].fields[parts[1]]
             if spec.kind not in ("real", "integer", "bool"):
@@ -1130,6 +1182,10 @@ class _Checker:
 #: GMAT's built-in GetEphemStates('CCSDS-OEM', Sat, 'UTCGregorian', CS) with four outputs
 _GET_EPHEM = re.compile(r"\s*\[([^\]]*)\]\s*=\s*GetEphemStates\s*\(\s*'([\w-]+)'\s*,\s*(\w+)\s*,\s*'(\w+)'"
                         r"\s*,\s*(\w+)\s*\)\s*;?\s*$")
+#: ``Set [label] Sat FI [(Data = {keyword, ...})]``: GMAT's Set command from a FileInterface
+_SET_CMD = re.compile(r"\s*(?:'[^']*'\s+)?(\w+)\s+(\w+)\s*(?:\(\s*Data\s*=\s*\{?([^}\)]*)\}?\s*\))?\s*;?\s*$")
+#: the TVHF_ASCII keywords of GMAT's FileInterface (All: every one)
+_SET_DATA = ("All", "CartesianState", "Cr", "Epoch")
 #: ``SetSeed(1)``: GMAT's built-in function that seeds rand() and randn(); a whole number.
 _SET_SEED = re.compile(r"\s*SetSeed\s*\(\s*(\d+(?:\.0*)?)\s*\)\s*;?\s*$")
 

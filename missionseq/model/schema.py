@@ -29,8 +29,11 @@ SPECIAL_POINTS = ("SolarSystemBarycenter", "EarthMoonBarycenter")
 BUILTIN_COORDINATE_SYSTEMS = ("EarthMJ2000Eq", "EarthMJ2000Ec", "EarthFixed", "EarthICRF")
 
 INTEGRATOR_TYPES = (
-    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56",
+    "RungeKutta89", "PrinceDormand78", "PrinceDormand45", "PrinceDormand853", "RungeKutta56", "RungeKutta68",
+    "AdamsBashforthMoulton",
 )
+#: Propagator types that read the trajectory from an ephemeris (missionseq.propagation.ephemeris)
+EPHEMERIS_PROPAGATOR_TYPES = ("CCSDS-OEM", "STK", "SPK", "SPICESGP4")
 OPTIMIZER_TYPES = ("IpoptOptimizer", "Yukon", "VF13ad", "SNOPT", "FminconOptimizer")
 
 
@@ -126,7 +129,7 @@ _ATTITUDE_FIELDS = (
     "BodyConstraintVectorY", "BodyConstraintVectorZ", "AttitudeReferenceBody", "AttitudeConstraintType",
     "SpinRate", "SpinAxis", "InitialPrecessionAngle", "InitialSpinAngle", "NutationReferenceVector",
     "PrecessionRate", "NutationAngle", "AttitudeSpiceKernelName", "SCClockSpiceKernelName",
-    "FrameSpiceKernelName", "OrbitSpiceKernelName", "ModelType", "AttitudeFileName",
+    "FrameSpiceKernelName", "ModelType", "AttitudeFileName",
     "BodySpinAxisX", "BodySpinAxisY", "BodySpinAxisZ", "NutationReferenceVectorX", "NutationReferenceVectorY",
     "NutationReferenceVectorZ",
 )
@@ -178,7 +181,9 @@ SPACECRAFT = TypeSpec(
         "CovarianceRepair": _enum("None", "None", "NearestPSD", "Correlation",
                                   doc="opt-in repair of a non-PSD OrbitErrorCovariance (extension)"),
         "Id": _str("SatId"), "NAIFId": _int(), "NAIFIdReferenceFrame": _int(),
-        "EphemerisName": _str("", doc="the CCSDS OEM file GetEphemStates reads (not used to propagate)"),
+        "EphemerisName": _str("", doc="the ephemeris file (CCSDS OEM, STK .e, TLE) that GetEphemStates and the "
+                                      "CCSDS-OEM, STK and SPICESGP4 propagators read"),
+        "OrbitSpiceKernelName": FieldSpec("any", (), doc="list of SPK kernels the SPK propagator reads"),
         "AtmosDensityScaleFactor": _real(1.0, lo=1.0, hi=1.0,
                                          doc="GMAT's drag density scale factor: only its default 1 (no scaling)"),
         "Attitude": ANY,
@@ -268,18 +273,32 @@ FORCE_MODEL = TypeSpec("ForceModel", {
     "GravityField": _GRAVITY_FIELD,
     "SRP": {"Flux": _real(1367.0, lo=0.0, doc="W/m^2 at 1 AU"), "Nominal_Sun": _real(149597870.691, lo=0.0),
             "SRPModel": _enum("Spherical", "Spherical"), "Flux_Pressure": _real(4.55982118135874e-06)},
-    "Drag": {"AtmosphereModel": _physics(ANY, "atmospheric drag", "None"),
-             **_unmodelled("F107", "F107A", "MagneticIndex",
-                           "CSSISpaceWeatherFile", "DensityModel", "DragModel", "HistoricWeatherSource",
-                           "InputFile", "PredictedWeatherSource", "SchattenErrorModel", "SchattenFile",
-                           "SchattenTimingModel")},
+    "Drag": {"AtmosphereModel": _physics(ANY, "an atmosphere model missionseq does not have (it models "
+                                             "Exponential, MSISE90 and NRLMSISE00)",
+                                         "None", "Exponential", "MSISE90", "NRLMSISE00"),
+             "F107": _real(150.0, lo=0.0, doc="daily 10.7 cm solar flux (constant)"),
+             "F107A": _real(150.0, lo=0.0, doc="81-day mean 10.7 cm solar flux (constant)"),
+             "MagneticIndex": _real(3.0, lo=0.0, hi=9.0, doc="geomagnetic Kp (constant; Ap by GMAT's table)"),
+             # space-weather files are not read: W211 says the constant fluxes are used
+             "CSSISpaceWeatherFile": ANY, "HistoricWeatherSource": ANY, "PredictedWeatherSource": ANY,
+             "SchattenFile": ANY, "SchattenErrorModel": ANY, "SchattenTimingModel": ANY,
+             **_unmodelled("DensityModel", "DragModel", "InputFile")},
 })
 PROPAGATOR = TypeSpec("Propagator", {
     "FM": _ref("ForceModel"),
-    "Type": _enum("RungeKutta89", *INTEGRATOR_TYPES),
+    "Type": _enum("RungeKutta89", *INTEGRATOR_TYPES, *EPHEMERIS_PROPAGATOR_TYPES),
+    # ephemeris propagators (CCSDS-OEM, STK, SPK, SPICESGP4)
+    "StepSize": _real(300.0, lo=0.0, lo_open=True, doc="ephemeris propagators: the fixed step, s"),
+    "CentralBody": _ref(default="Earth", builtins=CELESTIAL_BODIES,
+                        doc="ephemeris propagators: the body stopping conditions and steps refer to"),
+    "EpochFormat": _enum("A1ModJulian", *EPOCH_FORMATS, doc="ephemeris propagators: the format of StartEpoch"),
+    "StartEpoch": _str("EphemStart", doc="ephemeris propagators: EphemStart (the file's first epoch), "
+                                         "FromSpacecraft, or an epoch in EpochFormat"),
     "InitialStepSize": _real(60.0, lo=0.0, lo_open=True), "Accuracy": _real(9.999999999999999e-12, lo=0.0, lo_open=True),
     "MinStep": _real(0.001, lo=0.0), "MaxStep": _real(2700.0, lo=0.0, lo_open=True),
     "MaxStepAttempts": _int(50, lo=1), "StopIfAccuracyIsViolated": _bool(True),
+    "LowerError": _real(1e-13, lo=0.0, lo_open=True, doc="AdamsBashforthMoulton: below it a step grows"),
+    "TargetError": _real(1e-11, lo=0.0, lo_open=True, doc="AdamsBashforthMoulton: the error a step change aims at"),
 })
 COORDINATE_SYSTEM = TypeSpec("CoordinateSystem", {
     "Origin": _ref(*_POINT_TYPES, default="Earth", builtins=_POINT_BUILTINS),
@@ -502,6 +521,11 @@ GMAT_FUNCTION = TypeSpec("GmatFunction", {
     "FunctionPath": _str("", doc="the .gmf file (or its folder), relative to the script"),
 }, doc="A GMAT function (a .gmf file); its calls are expanded in place (see GMAT functions).")
 
+FILE_INTERFACE = TypeSpec("FileInterface", {
+    "Filename": _str("", doc="the file the Set command reads (relative to the working folder, else the script's)"),
+    "Format": _enum("TVHF_ASCII", "TVHF_ASCII", doc="TCOPS Vector Hold File, ASCII (GMAT's only format)"),
+}, doc="A data file the Set command configures a spacecraft from (GMAT's FileInterface).")
+
 #: Types GMAT scripts create that the engine accepts and ignores (one warning each).
 UNMODELLED_TYPES = (
     "OpenFramesInterface", "OpenFramesView", "GroundTrackPlot", "OrbitView3D", "Enhanced3DView",
@@ -518,6 +542,7 @@ TYPES: dict[str, TypeSpec] = {
         ORBIT_VIEW, DIFFERENTIAL_CORRECTOR, IPOPT_OPTIMIZER, *_GMAT_OPTIMIZERS.values(),
         UNSCENTED_TRANSFORM, LINEAR_COVARIANCE, MONTE_CARLO, GROUND_STATION, ERROR_MODEL, TRACKING_FILE_SET,
         BATCH_ESTIMATOR, SIMULATOR, PROCESS_NOISE_MODEL, EXTENDED_KALMAN_FILTER, FORMATION, GMAT_FUNCTION,
+        FILE_INTERFACE,
     )
 }
 for _name in UNMODELLED_TYPES:

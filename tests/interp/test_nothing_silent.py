@@ -171,15 +171,23 @@ def test_report_rows_during_a_finite_burn_hold_the_mass_at_their_own_epoch(tmp_p
     _run(BURN, tmp_path)
     rows = np.array([[float(x) for x in ln.split()] for ln in (tmp_path / "Steps.txt").read_text().splitlines()[1:]
                      if ln.strip()])
-    t, total, fuel, dry = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
-    burn = np.flatnonzero(np.r_[True, np.diff(t) > 0] & (np.cumsum(t == 0) == 1))  # the first Propagate's rows
-    coast = np.arange(burn[-1] + 1, len(t))
+    from missionseq.time import tdb_from_tt_seconds, to_tdb, tt_seconds
+
+    elapsed, total, fuel, dry = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
+    # ElapsedSecs counts A.1 (= TT) seconds from the run's start, as in GMAT; the mass flows over TDB
+    # seconds (the integration's time): convert the column back to the TDB time since the start
+    t0 = to_tdb("01 Jan 2025 12:00:00.000", "UTCGregorian")
+    t = tdb_from_tt_seconds(tt_seconds(t0) + elapsed) - t0
+    end = int(np.flatnonzero(np.isclose(elapsed, 300.0, rtol=0, atol=1e-6))[0])  # the burn's last row
+    burn = np.arange(end + 1)  # the first Propagate's rows
+    coast = np.arange(end + 1, len(t))
+    assert np.all(np.diff(elapsed) >= 0) and elapsed[-1] == pytest.approx(420.0, abs=1e-6)
     assert len(burn) > 5 and len(coast) > 2
     mdot = 2000.0 / (9.81 * 300.0)  # kg/s: F / (g Isp), GMAT's g = 9.81 m/s^2, constant thrust
     assert total[burn] == pytest.approx(900.0 - mdot * t[burn], abs=1e-9)  # row by row, t = 0 included
     assert fuel[burn] == pytest.approx(400.0 - mdot * t[burn], abs=1e-9)
     assert np.all(dry == 500.0) and total == pytest.approx(dry + fuel, abs=1e-9)
-    assert total[coast] == pytest.approx(900.0 - mdot * 300.0, abs=1e-9)  # engine off: constant
+    assert total[coast] == pytest.approx(900.0 - mdot * t[end], abs=1e-9)  # engine off: constant (300 A.1 s burnt)
     # the orbit columns of a row belong to the same epoch as its mass (RMAG from X, Y, Z of that row)
     assert rows[:, 10] == pytest.approx(np.linalg.norm(rows[:, 4:7], axis=1), rel=1e-14)
     mu = 398600.4415
@@ -192,8 +200,8 @@ def test_report_rows_during_a_finite_burn_hold_the_mass_at_their_own_epoch(tmp_p
 
 # ---------------------------------------------------------------- item 3: physics named and not applied
 @pytest.mark.parametrize("line, col_of", [
-    ("FM.Drag.AtmosphereModel = Exponential", "Exponential"),
-    ("FM.Drag.AtmosphereModel = MSISE90", "MSISE90"),
+    ("FM.Drag.AtmosphereModel = JacchiaRoberts", "JacchiaRoberts"),
+    ("FM.Drag.AtmosphereModel = MarsGRAM2005", "MarsGRAM2005"),
     ("FM.Drag = JacchiaRoberts", "JacchiaRoberts"),
     ("FM.RelativisticCorrection = On", "On"),
     ("FM.GravityField.Earth.TideModel = SolidAndPole", "SolidAndPole"),
@@ -202,7 +210,8 @@ def test_report_rows_during_a_finite_burn_hold_the_mass_at_their_own_epoch(tmp_p
 ])
 def test_a_force_the_engine_does_not_model_is_a_positioned_error(line, col_of):
     # main: FM.Drag.AtmosphereModel accepted any value; a 1-day LEO run with Exponential ended on the
-    # state of a run with None (drag silently left out); the other settings were ignored the same way
+    # state of a run with None (drag silently left out); the other settings were ignored the same way.
+    # (Exponential, MSISE90 and NRLMSISE00 are modelled now: tests/propagation/test_drag.py)
     text = ("Create Spacecraft Sat\nCreate ChemicalTank Tank\nCreate ForceModel FM\nFM.PointMasses = {Earth}\n"
             f"{line}\nCreate Propagator P\nP.FM = FM\nBeginMissionSequence\nPropagate P(Sat) {{Sat.ElapsedDays = 1}}\n")
     with pytest.raises(ScriptError) as err:
@@ -221,11 +230,12 @@ def test_the_settings_that_leave_the_physics_unchanged_still_load(line):
     check(parse_text(text, "ok.mission"))
 
 
-def test_space_weather_fields_and_power_systems_warn_that_they_are_not_modelled():
+def test_space_weather_fields_are_modelled_and_power_systems_warn():
+    # F107 and MagneticIndex are the drag model's constant fluxes (used when drag is on)
     text = ("Create ForceModel FM\nFM.Drag.F107 = 150\nFM.Drag.MagneticIndex = 3\nCreate SolarPowerSystem SPS\n"
             "BeginMissionSequence\n")
     codes = [d.code for d in check(parse_text(text, "w.mission")).warnings]
-    assert codes.count("W207") == 2 and codes.count("W209") == 1
+    assert codes.count("W207") == 0 and codes.count("W209") == 1
 
 
 # ---------------------------------------------------------------- item 11: memory of long propagations
