@@ -260,3 +260,28 @@ def test_ipopt_output_file_is_written_under_the_output_folder(tmp_path):
     log = tmp_path / "ipopt_log.txt"
     assert log.exists() and "iter    objective" in log.read_text()
     assert any(o.endswith("ipopt_log.txt") for o in results["outputs"])
+
+
+BEHIND = IMPACT.replace("Create Variable V;", "Create Variable D T0;").replace(
+    """Optimize NLP;
+   Vary NLP(V = 7.5, {Lower = 3, Upper = 12});
+   Sat.VY = V;
+   Propagate Prop(Sat) {Sat.ElapsedSecs = 3000};
+   Minimize NLP((V - 7.45)^2);""",
+    """T0 = Sat.A1ModJulian;
+Optimize NLP;
+   Vary NLP(D = 0.2, {Lower = -1, Upper = 1});
+   Propagate Prop(Sat) {Sat.A1ModJulian = T0 + D};
+   Minimize NLP((Sat.A1ModJulian - T0 - 0.05)^2 * 100);""")
+
+
+def test_a_stop_epoch_moved_behind_the_start_is_a_rejected_trial_point(tmp_path):
+    """GMAT's multiple-shooting tutorial: IPOPT moves an epoch so far that a Propagate's stop lies
+    behind its start (R308; GMAT only warns that it cannot be met). Here the first trial step goes
+    to D < 0; IPOPT rejects it, shortens the step and reaches the objective's optimum D = 0.05 d."""
+    results = run_text(BEHIND, tmp_path)
+    (entry,) = results["solvers"]
+    assert entry["converged"], entry["message"]
+    assert math.isclose(entry["variables"]["D"], 0.05, abs_tol=1e-6)
+    failed = [w for w in entry["warnings"] if "could not be evaluated" in w]
+    assert len(failed) == 1 and "R308" in failed[0]
