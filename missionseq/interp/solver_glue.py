@@ -387,9 +387,10 @@ def _optimize_goals(ex, constraints: list, labels: dict | None = None) -> Callab
 
 #: run-time errors of a trial point's trajectory (a failed integration, impact, integrator step
 #: failures, a stop the propagation cannot reach because the trial moved an epoch past it — GMAT
-#: only warns there, "cannot be met; propagation runs in the wrong direction"): IPOPT rejects the
-#: point and shortens its step (missionseq.solvers.EvaluationFailed)
-TRIAL_FAILURES = ("R200", "R201", "R202", "R203", "R308")
+#: only warns there, "cannot be met; propagation runs in the wrong direction"; a stop never met, e.g.
+#: an apoapsis on a trial trajectory that escapes): IPOPT rejects the point and shortens its step
+#: (missionseq.solvers.EvaluationFailed)
+TRIAL_FAILURES = ("R200", "R201", "R202", "R203", "R307", "R308")
 
 
 def _trial(run_pass):

@@ -285,3 +285,27 @@ def test_a_stop_epoch_moved_behind_the_start_is_a_rejected_trial_point(tmp_path)
     assert math.isclose(entry["variables"]["D"], 0.05, abs_tol=1e-6)
     failed = [w for w in entry["warnings"] if "could not be evaluated" in w]
     assert len(failed) == 1 and "R308" in failed[0]
+
+
+ESCAPE = IMPACT.replace(
+    """   Vary NLP(V = 7.5, {Lower = 3, Upper = 12});
+   Sat.VY = V;
+   Propagate Prop(Sat) {Sat.ElapsedSecs = 3000};
+   Minimize NLP((V - 7.45)^2);""",
+    """   Vary NLP(V = 9.5, {Lower = 7.5, Upper = 30});
+   Sat.VY = V;
+   Propagate Prop(Sat) {Sat.Earth.Apoapsis};
+   Minimize NLP((V - 10.5)^2);""")
+
+
+def test_a_stop_never_met_is_a_rejected_trial_point(tmp_path):
+    """The first trial step (a tiny initial Hessian) jumps towards V = 30 km/s, far above the escape
+    speed at 7000 km (sqrt(2 mu / r) = 10.67 km/s): that trajectory has no apoapsis (R307 after 10
+    years); IPOPT rejects it and converges to V = 10.5 km/s, an ellipse (apoapsis near 212,000 km)."""
+    assert 10.5 < math.sqrt(2 * 398600.4418 / 7000.0) < 30.0
+    results = run_text(ESCAPE, tmp_path)
+    (entry,) = results["solvers"]
+    assert entry["converged"], entry["message"]
+    assert math.isclose(entry["variables"]["V"], 10.5, abs_tol=1e-6)
+    failed = [w for w in entry["warnings"] if "could not be evaluated" in w]
+    assert len(failed) == 1 and "R307" in failed[0]
