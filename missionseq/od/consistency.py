@@ -159,6 +159,9 @@ def linear_filter_monte_carlo(layout: Layout, rows: Rows, step: Stepper, x_ref: 
     a priori σ), carried by ``Φ`` with the truth's process noise (SNC ``truth_q``, default the
     filter's ``q``), measured with Gaussian noise; the filter starts from the reference with
     ``P0`` and adds ``Q(q)``. Returns the NEES of every filter epoch."""
+    if layout.n_consider:
+        raise ODError("the linearised Monte Carlo does not model consider parameters: use MonteCarloMethod = "
+                      "Extended")
     ref = reference if reference is not None else reference_pass(layout, rows, step, x_ref)
     P = _full_prior(layout, P0)
     n = P.shape[0]
@@ -207,9 +210,14 @@ def _ensemble(layout, rows, step, x_true, P0, seed, reference):
 
 
 def _simulated(layout: Layout, rows: Rows, ref: Reference, B, L, rng) -> tuple[Rows, NDArray[np.float64]]:
-    """One run's draw: the deviation ``d ~ N(0, P̄)`` (state and extra parameters) and its data."""
+    """One run's draw: the deviation ``d ~ N(0, P̄)`` (state and extra parameters) and its data;
+    the considered parameters' true values are drawn from their a priori σ too (after ``d``)."""
     d = L @ rng.standard_normal(L.shape[0])
-    data = Rows(rows.t, rows.link, rows.kind, ref.values + B @ d[6:] + rng.standard_normal(len(rows)) * rows.sigma,
+    value = ref.values + B @ d[6:]
+    if layout.n_consider:
+        c = np.sqrt(np.diag(layout.consider_covariance())) * rng.standard_normal(layout.n_consider)
+        value = value + layout.extra_partials(rows, consider=True) @ c
+    data = Rows(rows.t, rows.link, rows.kind, value + rng.standard_normal(len(rows)) * rows.sigma,
                 rows.sigma, rows.line)
     return data, d
 

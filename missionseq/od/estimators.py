@@ -17,6 +17,15 @@ white acceleration of spectral density ``diag(q)`` (``q = AccelNoiseSigma²``, k
 and each epoch's measurements update it (Joseph form)::
 
     K = P Hᵀ (H P Hᵀ + R)⁻¹,  x ← x + K y,  P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ
+
+Consider parameters ``c`` (a priori 0, covariance ``P_cc``; Tapley, Schutz & Born §6.3) are not
+estimated. The batch solves for ``p`` as if ``c = 0`` and reports the consider covariance::
+
+    P_x = Λ⁻¹ (data noise only),  S = −P_x H_pᵀ W H_c,  P_c = P_x + S P_cc Sᵀ
+
+The filter is a Schmidt-Kalman (consider) filter: ``c`` is kept in the covariance (its cross
+covariance with ``p`` carried by ``Φ`` and the updates) and the gain's ``c`` rows are zero, so the
+Joseph update above (valid for any gain) gives the covariance of the consider filter's error.
 """
 from __future__ import annotations
 
@@ -31,7 +40,7 @@ from missionseq.od.errors import ODError
 from missionseq.od.lighttime import C_KM_S
 from missionseq.od.tracking import Layout, Rows, evaluate, model, settled, wrap_residuals
 
-__all__ = ["Estimate", "batch_estimate", "ekf_estimate", "snc_process_noise", "map_estimate", "transmit_step",
+__all__ = ["Estimate", "consider_covariance", "batch_estimate", "ekf_estimate", "snc_process_noise", "map_estimate", "transmit_step",
            "PREDICT_STEP"]
 
 #: ``x (6,) -> trajectory`` where a trajectory maps epochs (k,) to states (k, 6) and STMs Φ(t, t0) (k, 6, 6)
@@ -61,6 +70,11 @@ class Estimate:
     filter_epochs: NDArray[np.float64] = field(default_factory=lambda: np.empty(0))
     filter_params: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 0)))
     filter_covariances: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 0, 0)))
+    #: consider parameters (not estimated): names, a priori covariance ``P_cc`` and the covariance of
+    #: ``p`` from the data noise alone (batch: ``Λ⁻¹``; ``covariance`` is then the consider one)
+    consider_names: list[str] = field(default_factory=list)
+    consider_apriori: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 0)))
+    noise_covariance: NDArray[np.float64] | None = None
 
     @property
     def state(self) -> NDArray[np.float64]:
@@ -88,6 +102,16 @@ def _prior_information(layout: Layout, P0: NDArray[np.float64] | None) -> NDArra
         if np.isfinite(s) and s > 0:
             out[6 + n_, 6 + n_] = 1.0 / s**2
     return out
+
+
+def consider_covariance(P: NDArray[np.float64], Hw: NDArray[np.float64], Hcw: NDArray[np.float64],
+                        Pcc: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The batch consider covariance ``P_c = P + S P_cc Sᵀ`` and the sensitivity
+    ``S = −P H_pᵀ W H_c`` (Tapley, Schutz & Born §6.3), from the data-noise covariance ``P = Λ⁻¹``
+    of the solved-for parameters and the whitened partials ``Hw = W^½ H_p``, ``Hcw = W^½ H_c``."""
+    S = -P @ (Hw.T @ Hcw)
+    Pc = P + S @ np.asarray(Pcc, dtype=float) @ S.T
+    return 0.5 * (Pc + Pc.T), S
 
 
 def batch_estimate(layout: Layout, rows: Rows, trajectory_of: TrajectoryFactory, x0: NDArray[np.float64], *,
@@ -128,7 +152,12 @@ def batch_estimate(layout: Layout, rows: Rows, trajectory_of: TrajectoryFactory,
             converged = True
             break
     P = formal_covariance(Hw.T @ Hw + prior, names)  # at the final estimate
-    return Estimate("batch", layout.t_ref, p, P, names, converged, it, y, rows.sigma.copy(), rows, history)
+    out = Estimate("batch", layout.t_ref, p, P, names, converged, it, y, rows.sigma.copy(), rows, history)
+    if layout.n_consider:
+        Pcc = layout.consider_covariance()
+        out.covariance, _ = consider_covariance(P, Hw, layout.extra_partials(rows, consider=True) * w[:, None], Pcc)
+        out.noise_covariance, out.consider_names, out.consider_apriori = P, layout.consider_names(), Pcc
+    return out
 
 
 def snc_process_noise(dt: float, q: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -178,33 +207,41 @@ def transmit_step(layout: Layout, sub: Rows, step: Stepper, t: float, x: NDArray
 
 def ekf_estimate(layout: Layout, rows: Rows, step: Stepper, x0: NDArray[np.float64], P0: NDArray[np.float64], *,
                  q: NDArray[np.float64] | None = None, map_epoch: float | None = None) -> Estimate:
-    """Extended Kalman filter from ``x0`` with covariance ``P0`` (6x6 or full) at ``layout.t_ref``
-    through every row in time order; the final estimate is mapped to ``map_epoch`` (default the
+    """Extended Kalman filter from ``x0`` with covariance ``P0`` (6x6, of the solved-for parameters,
+    or of those and the considered ones) at ``layout.t_ref`` through every row in time order
+    (Schmidt-Kalman with consider parameters: ``covariance`` is then the solved-for block); the final estimate is mapped to ``map_epoch`` (default the
     last filter epoch) with the STM (no process noise on that map)."""
     if len(rows) == 0:
         raise ODError("no measurements to estimate from")
     names = layout.names()
     n = len(names)
-    P = np.zeros((n, n))
+    nc = layout.n_consider
+    N = n + nc  # Schmidt-Kalman: the considered parameters ride along in the covariance only
+    P = np.zeros((N, N))
     P0 = np.asarray(P0, dtype=float)
-    if P0.shape == (n, n):
+    if P0.shape == (N, N):
         P[:] = P0
     else:
-        P[:6, :6] = P0[:6, :6]
-        sig = layout.apriori_sigma()
-        if not np.all(np.isfinite(sig)):
-            bad = [names[6 + i] for i in np.flatnonzero(~np.isfinite(sig))]
-            raise ODError(f"the Kalman filter needs a finite a priori sigma for {', '.join(bad)} (BiasSigma)")
-        P[6:, 6:] = np.diag(sig**2)
+        if P0.shape == (n, n):
+            P[:n, :n] = P0
+        else:
+            P[:6, :6] = P0[:6, :6]
+            sig = layout.apriori_sigma()
+            if not np.all(np.isfinite(sig)):
+                bad = [names[6 + i] for i in np.flatnonzero(~np.isfinite(sig))]
+                raise ODError(f"the Kalman filter needs a finite a priori sigma for {', '.join(bad)} (BiasSigma)")
+            P[6:n, 6:n] = np.diag(sig**2)
+        P[n:, n:] = layout.consider_covariance()
     q = np.zeros((3, 3)) if q is None else np.asarray(q, dtype=float)
     t, x = layout.t_ref, np.asarray(x0, dtype=float).reshape(6).copy()
     p_extra = np.zeros(layout.n_extra)
     B_all = layout.extra_partials(rows)
+    C_all = layout.extra_partials(rows, consider=True)
     residual = np.zeros(len(rows))
     res_sigma = np.zeros(len(rows))
     ep, hist_p, hist_P = [], [], []
     tau_last: dict[int, float] = {}
-    Phi_full = np.eye(n)
+    Phi_full = np.eye(N)
     for g in _groups(rows):
         sub = rows.take(g)
         link = int(sub.link[0])
@@ -214,15 +251,16 @@ def ekf_estimate(layout: Layout, rows: Rows, step: Stepper, x0: NDArray[np.float
         P = Phi_full @ P @ Phi_full.T
         P[:6, :6] += snc_process_noise(t_hat - t, q)
         B = B_all[g]
-        H = np.concatenate([Hx, B], axis=1)
+        H = np.concatenate([Hx, B, C_all[g]], axis=1)
         y = wrap_residuals(layout, sub, sub.value - z - B @ p_extra)
         R = np.diag(sub.sigma**2)
         S = H @ P @ H.T + R
         K = np.linalg.solve(S, H @ P).T
-        dx = K @ y
+        K[n:] = 0.0  # considered parameters are not updated
+        dx = K[:n] @ y
         x = xs + dx[:6]
         p_extra = p_extra + dx[6:]
-        IKH = np.eye(n) - K @ H
+        IKH = np.eye(N) - K @ H
         P = IKH @ P @ IKH.T + K @ R @ K.T
         P = 0.5 * (P + P.T)
         residual[g] = y
@@ -231,9 +269,13 @@ def ekf_estimate(layout: Layout, rows: Rows, step: Stepper, x0: NDArray[np.float
         tau_last[link] = t_r - t_hat
         ep.append(t)
         hist_p.append(np.concatenate([x, p_extra]))
-        hist_P.append(P.copy())
+        hist_P.append(P[:n, :n].copy())
+    full_P = P
+    P = P[:n, :n]
     est = Estimate("ekf", t, np.concatenate([x, p_extra]), P, names, True, 1, residual, res_sigma, rows,
                    filter_epochs=np.array(ep), filter_params=np.array(hist_p), filter_covariances=np.array(hist_P))
+    if nc:
+        est.consider_names, est.consider_apriori = layout.consider_names(), full_P[n:, n:].copy()
     if map_epoch is not None and map_epoch != t:
         est = map_estimate(est, step, map_epoch)
     return est

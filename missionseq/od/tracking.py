@@ -13,6 +13,11 @@ estimation epoch), whichever station receives it. Bias and drift may be estimate
 Parameter vector: the Cartesian state (6) at the reference epoch, then the solved-for station
 biases in link order, then the oscillator's bias and drift (those solved for).
 
+**Consider parameters** (``ErrorModel.ConsiderParameters``) are the same biases declared not
+estimated: their a priori value (0) is used and their a priori σ enters the covariance
+(:mod:`missionseq.od.estimators`). A parameter is solved for or considered, not both; a
+considered one needs a finite a priori σ. They follow the same order, in their own vector ``c``.
+
 Measurement rows are time-tagged at their receive epoch; the spacecraft enters through its state
 at an epoch ``t̂`` near the transmit epoch (see :mod:`missionseq.od.lighttime`). :func:`evaluate`
 propagates to those epochs, refining ``t̂`` until it is within :data:`T_HAT_TOL` of the solved
@@ -28,7 +33,7 @@ from numpy.typing import NDArray
 
 from missionseq.od.errors import ODError
 from missionseq.od.lighttime import C_KM_S, light_time_measure
-from missionseq.od.measurements import MEASUREMENT_TYPES, elevation_deg
+from missionseq.od.measurements import MEASUREMENT_TYPES, UNITS, elevation_deg
 from missionseq.od.stations import GroundStation
 
 __all__ = ["Link", "Oscillator", "Rows", "Layout", "evaluate", "T_HAT_TOL", "settled", "simulate_rows", "wrap_residuals"]
@@ -55,6 +60,8 @@ class Link:
     bias: tuple[float, ...] = ()
     solve_bias: tuple[bool, ...] = ()
     bias_sigma: tuple[float, ...] = ()
+    #: per type: the bias is a consider parameter (not estimated; its σ enters the covariance)
+    consider_bias: tuple[bool, ...] = ()
     #: identifiers written to / read from tracking files
     station_id: str = ""
     spacecraft_id: str = ""
@@ -71,6 +78,12 @@ class Link:
         object.__setattr__(self, "bias", tuple(self.bias) or (0.0,) * n)
         object.__setattr__(self, "solve_bias", tuple(self.solve_bias) or (False,) * n)
         object.__setattr__(self, "bias_sigma", tuple(self.bias_sigma) or (np.inf,) * n)
+        object.__setattr__(self, "consider_bias", tuple(self.consider_bias) or (False,) * n)
+        for k, sb, cb, sg in zip(self.kinds, self.solve_bias, self.consider_bias, self.bias_sigma):
+            if sb and cb:
+                raise ODError(f"station {self.station.name}: the {k} bias is both solved for and considered")
+            if cb and not (np.isfinite(sg) and sg > 0):
+                raise ODError(f"station {self.station.name}: the considered {k} bias needs a finite BiasSigma > 0")
         object.__setattr__(self, "station_id", self.station_id or self.station.name)
 
     @property
@@ -89,6 +102,17 @@ class Oscillator:
     solve_drift: bool = False
     bias_sigma: float = np.inf
     drift_sigma: float = np.inf
+    #: considered (not estimated; the a priori σ enters the covariance)
+    consider_bias: bool = False
+    consider_drift: bool = False
+
+    def __post_init__(self) -> None:
+        for what, solve, consider, sigma in (("bias", self.solve_bias, self.consider_bias, self.bias_sigma),
+                                             ("drift", self.solve_drift, self.consider_drift, self.drift_sigma)):
+            if solve and consider:
+                raise ODError(f"the oscillator {what} is both solved for and considered")
+            if consider and not (np.isfinite(sigma) and sigma > 0):
+                raise ODError(f"the considered oscillator {what} needs a finite a priori sigma > 0")
 
 
 @dataclass
@@ -125,46 +149,55 @@ class Layout:
     oscillator: Oscillator = Oscillator()
     t_ref: float = 0.0
 
-    def station_bias_columns(self) -> list[tuple[int, int]]:
-        return [(i, j) for i, l in enumerate(self.links) for j, b in enumerate(l.solve_bias) if b]
+    def station_bias_columns(self, consider: bool = False) -> list[tuple[int, int]]:
+        """``(link, kind)`` of each solved-for (``consider``: considered) station bias."""
+        return [(i, j) for i, l in enumerate(self.links)
+                for j, b in enumerate(l.consider_bias if consider else l.solve_bias) if b]
+
+    def _extras(self, consider: bool = False) -> list[tuple[str, str, float, float, object]]:
+        """``(name, unit, a priori σ, true value, key)`` of each solved-for (``consider``:
+        considered) parameter beyond the state; ``key`` is ``(link, kind)``, ``'bias'`` or ``'drift'``."""
+        o = self.oscillator
+        out = [(f"{self.links[i].station.name} {self.links[i].kinds[j]} bias", UNITS[self.links[i].kinds[j]],
+                self.links[i].bias_sigma[j], self.links[i].bias[j], (i, j))
+               for i, j in self.station_bias_columns(consider)]
+        if (o.consider_bias if consider else o.solve_bias):
+            out.append(("oscillator bias", "km/s", o.bias_sigma, o.bias, "bias"))
+        if (o.consider_drift if consider else o.solve_drift):
+            out.append(("oscillator drift", "km/s^2", o.drift_sigma, o.drift, "drift"))
+        return out
 
     def names(self) -> list[str]:
-        out = ["X", "Y", "Z", "VX", "VY", "VZ"]
-        out += [f"{self.links[i].station.name} {self.links[i].kinds[j]} bias" for i, j in self.station_bias_columns()]
-        if self.oscillator.solve_bias:
-            out.append("oscillator bias")
-        if self.oscillator.solve_drift:
-            out.append("oscillator drift")
-        return out
+        return ["X", "Y", "Z", "VX", "VY", "VZ"] + [e[0] for e in self._extras()]
 
     def units(self) -> list[str]:
-        from missionseq.od.measurements import UNITS
-
-        out = ["km"] * 3 + ["km/s"] * 3 + [UNITS[self.links[i].kinds[j]] for i, j in self.station_bias_columns()]
-        out += ["km/s"] * int(self.oscillator.solve_bias) + ["km/s^2"] * int(self.oscillator.solve_drift)
-        return out
+        return ["km"] * 3 + ["km/s"] * 3 + [e[1] for e in self._extras()]
 
     @property
     def n_extra(self) -> int:
-        return len(self.station_bias_columns()) + int(self.oscillator.solve_bias) + int(self.oscillator.solve_drift)
+        return len(self._extras())
 
     def apriori_sigma(self) -> NDArray[np.float64]:
         """A priori σ of the extra parameters (``inf``: none)."""
-        out = [self.links[i].bias_sigma[j] for i, j in self.station_bias_columns()]
-        if self.oscillator.solve_bias:
-            out.append(self.oscillator.bias_sigma)
-        if self.oscillator.solve_drift:
-            out.append(self.oscillator.drift_sigma)
-        return np.array(out, dtype=float)
+        return np.array([e[2] for e in self._extras()], dtype=float)
 
     def truth(self) -> NDArray[np.float64]:
         """True values of the extra parameters (those of the simulation)."""
-        out = [self.links[i].bias[j] for i, j in self.station_bias_columns()]
-        if self.oscillator.solve_bias:
-            out.append(self.oscillator.bias)
-        if self.oscillator.solve_drift:
-            out.append(self.oscillator.drift)
-        return np.array(out, dtype=float)
+        return np.array([e[3] for e in self._extras()], dtype=float)
+
+    def consider_names(self) -> list[str]:
+        return [e[0] for e in self._extras(True)]
+
+    def consider_units(self) -> list[str]:
+        return [e[1] for e in self._extras(True)]
+
+    @property
+    def n_consider(self) -> int:
+        return len(self._extras(True))
+
+    def consider_covariance(self) -> NDArray[np.float64]:
+        """``P_cc``: the considered parameters' a priori covariance (diagonal, from their σ)."""
+        return np.diag(np.array([e[2] for e in self._extras(True)], dtype=float) ** 2)
 
     def _oscillated(self, rows: Rows) -> NDArray[np.bool_]:
         """Rows that carry the oscillator's offset: the one-way RangeRate ones."""
@@ -174,19 +207,20 @@ class Layout:
                 flags |= (rows.link == i) & (rows.kind == l.kinds.index("RangeRate"))
         return flags
 
-    def extra_partials(self, rows: Rows) -> NDArray[np.float64]:
-        """``∂z/∂p`` (m, n_extra) of the extra parameters."""
-        B = np.zeros((len(rows), self.n_extra))
-        n = 0
-        for i, j in self.station_bias_columns():
-            B[(rows.link == i) & (rows.kind == j), n] = 1.0
-            n += 1
+    def extra_partials(self, rows: Rows, consider: bool = False) -> NDArray[np.float64]:
+        """``∂z/∂p`` (m, n_extra) of the extra parameters (``consider``: ``∂z/∂c`` of the
+        considered ones)."""
+        extras = self._extras(consider)
+        B = np.zeros((len(rows), len(extras)))
         osc = self._oscillated(rows)
-        if self.oscillator.solve_bias:
-            B[osc, n] = 1.0
-            n += 1
-        if self.oscillator.solve_drift:
-            B[osc, n] = rows.t[osc] - self.t_ref
+        for n, e in enumerate(extras):
+            key = e[4]
+            if key == "bias":
+                B[osc, n] = 1.0
+            elif key == "drift":
+                B[osc, n] = rows.t[osc] - self.t_ref
+            else:
+                B[(rows.link == key[0]) & (rows.kind == key[1]), n] = 1.0
         return B
 
     def true_offsets(self, rows: Rows) -> NDArray[np.float64]:
