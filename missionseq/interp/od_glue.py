@@ -83,6 +83,11 @@ def _strands(ex, est: str):
         st = _station(ex, station)
         models = _error_models(ex, station)
         em = [res.values[models[k]] for k in kinds]
+        for k in kinds:
+            if res.values[models[k]].get("ConsiderParameters"):
+                ex.ctx.warnings.append(f"{res.span(models[k], 'ConsiderParameters')}: warning[W207]: "
+                                       f"{models[k]}.ConsiderParameters is not modelled by RunCovarianceAnalysis "
+                                       f"(its formal covariance has no consider parameters); RunEstimator uses it")
         strands.append(Strand(st, tuple(kinds), tuple(float(m["NoiseSigma"]) for m in em),
                               bias=tuple(float(m["Bias"]) for m in em),
                               solve_bias=tuple("Bias" in (m.get("SolveFors") or ()) for m in em),
@@ -306,10 +311,13 @@ def _set_links(ex, owner: str, sets):
         st = _station(ex, station)
         models = _error_models(ex, station)
         em = [res.values[models[k]] for k in kinds]
+        for k in kinds:
+            _check_consider(ex, models[k])
         links.append(Link(st, two_way, tuple(kinds), tuple(float(m["NoiseSigma"]) for m in em),
                           bias=tuple(float(m["Bias"]) for m in em),
                           solve_bias=tuple("Bias" in (m.get("SolveFors") or ()) for m in em),
                           bias_sigma=tuple(_sigma(m["BiasSigma"]) for m in em),
+                          consider_bias=tuple("Bias" in (m.get("ConsiderParameters") or ()) for m in em),
                           station_id=_station_id(ex, station), spacecraft_id=sc_id))
         files.append(owner_set[(station, two_way)])
         if not two_way and "RangeRate" in kinds:
@@ -317,18 +325,40 @@ def _set_links(ex, owner: str, sets):
     osc = Oscillator()
     specs = {}
     for name, m in osc_models.items():
-        solve = m.get("SolveFors") or ()
+        solve, consider = m.get("SolveFors") or (), m.get("ConsiderParameters") or ()
         specs[name] = Oscillator(float(m["OscillatorBias"]), float(m["OscillatorDrift"]), "OscillatorBias" in solve,
                                  "OscillatorDrift" in solve, _sigma(m["OscillatorBiasSigma"]),
-                                 _sigma(m["OscillatorDriftSigma"]))
+                                 _sigma(m["OscillatorDriftSigma"]), "OscillatorBias" in consider,
+                                 "OscillatorDrift" in consider)
     if len(set(specs.values())) > 1:
         raise RunError("R701", f"{owner}: the one-way RangeRate ErrorModels {', '.join(specs)} describe the onboard "
-                               f"oscillator of {sc_name} differently (OscillatorBias, OscillatorDrift, their sigmas "
-                               "and SolveFors must agree: there is one oscillator)", ex.res.span(owner, "Measurements")
+                               f"oscillator of {sc_name} differently (OscillatorBias, OscillatorDrift, their sigmas, "
+                               "SolveFors and ConsiderParameters must agree: there is one oscillator)", ex.res.span(owner, "Measurements")
                        if owner in ex.res.spans else None)
     if specs:
         osc = next(iter(specs.values()))
     return links, sc_name, osc, files
+
+
+_CONSIDER_SIGMA = {"Bias": "BiasSigma", "OscillatorBias": "OscillatorBiasSigma",
+                   "OscillatorDrift": "OscillatorDriftSigma"}
+
+
+def _check_consider(ex, model: str) -> None:
+    """An ErrorModel's ConsiderParameters: none also solved for, each with a finite a priori σ."""
+    m = ex.res.values[model]
+    consider = m.get("ConsiderParameters") or ()
+    if not consider:
+        return
+    span = ex.res.span(model, "ConsiderParameters")
+    both = [c for c in consider if c in (m.get("SolveFors") or ())]
+    if both:
+        raise RunError("R701", f"{model}: {', '.join(both)} is both in SolveFors and in ConsiderParameters: a "
+                               "parameter is estimated or considered, not both", span)
+    for c in consider:
+        if not np.isfinite(_sigma(m[_CONSIDER_SIGMA[str(c)]])):
+            raise RunError("R701", f"{model}.ConsiderParameters: the considered {c} needs its a priori sigma "
+                                   f"{model}.{_CONSIDER_SIGMA[str(c)]} (the consider covariance is made of it)", span)
 
 
 def _sigma(v) -> float:
@@ -715,7 +745,24 @@ def _estimate_entry(s, est, kind, sc_name, t0, layout, result, files, q_info, ap
         "rss_velocity_km_s": float(np.sqrt(np.trace(Pxx[3:, 3:]))),
         "parameter_names": result.names, "parameter_covariance": P.tolist(),
         "units": {k: UNITS[k] for k in UNITS},
+        **_consider_entry(layout, result),
     }
+
+
+def _consider_entry(layout, result) -> dict:
+    """run.json's consider parameters (not estimated) and, for the batch, the noise-only state σ."""
+    if not layout.n_consider:
+        return {"consider_parameters": []}
+    Pcc = result.consider_apriori
+    out = {"consider_parameters": [{"name": n, "sigma": float(np.sqrt(Pcc[i, i])), "unit": u}
+                                   for i, (n, u) in enumerate(zip(layout.consider_names(), layout.consider_units()))],
+           "consider_method": ("consider covariance (Tapley, Schutz & Born 6.3)" if result.method == "batch"
+                               else "Schmidt-Kalman filter")}
+    if result.noise_covariance is not None:
+        sn = np.sqrt(np.diag(result.noise_covariance[:6, :6]))
+        out["noise_only_sigma_position_km"] = sn[:3].tolist()
+        out["noise_only_sigma_velocity_km_s"] = sn[3:].tolist()
+    return out
 
 
 def _estimate_report(e: dict) -> str:
@@ -739,6 +786,13 @@ def _estimate_report(e: dict) -> str:
     for p in e["estimated_parameters"]:
         lines.append(f"  {p['name']}: {p['estimate']:.6e} ± {p['sigma']:.3e} {p['unit']}")
     lines.append(_sigma_line(e))
+    if e["consider_parameters"]:
+        lines.append(f"  consider parameters (not estimated; {e['consider_method']}, in the σ above): "
+                     + ", ".join(f"{c['name']} (σ {c['sigma']:.3e} {c['unit']})" for c in e["consider_parameters"]))
+        if "noise_only_sigma_position_km" in e:
+            lines.append("  from the data noise alone: σ position [" + ", ".join(
+                f"{v:.6g}" for v in e["noise_only_sigma_position_km"]) + "] km, σ velocity [" + ", ".join(
+                f"{v * 1e6:.6g}" for v in e["noise_only_sigma_velocity_km_s"]) + "] mm/s")
     if "mapped_from_utc" in e:
         lines.append(f"  mapped with the STM from {e['mapped_from_utc']} UTC to the EstimationEpoch {e['epoch_utc']} UTC")
     c = e.get("consistency")

@@ -406,6 +406,11 @@ ERROR_MODEL = TypeSpec("ErrorModel", {
     "SolveFors": _list(builtins=("Bias", "OscillatorBias", "OscillatorDrift"),
                        doc="{Bias}: one constant bias per station estimated; OscillatorBias, OscillatorDrift "
                            "(extension, one-way RangeRate): the onboard oscillator's offset, one for all stations"),
+    "ConsiderParameters": _list(builtins=("Bias", "OscillatorBias", "OscillatorDrift"),
+                                doc="extension (GMAT has none): the same parameters as SolveFors, not estimated: "
+                                    "their a priori σ (BiasSigma, OscillatorBiasSigma, OscillatorDriftSigma, "
+                                    "required) enters RunEstimator's covariance (batch: consider covariance; "
+                                    "ExtendedKalmanFilter: Schmidt-Kalman); not in both lists"),
     "OscillatorBias": _real(0.0, doc="extension: true one-way Doppler offset of simulated data, km/s"),
     "OscillatorBiasSigma": _real(1e70, lo=0.0, lo_open=True, doc="extension: its a priori σ, km/s (1e70: none)"),
     "OscillatorDrift": _real(0.0, doc="extension: true drift of that offset, km/s²"),

@@ -298,14 +298,19 @@ def map_estimate(est: Estimate, step: Stepper, epoch: float, q: NDArray[np.float
         k = max(1, int(np.ceil(abs(epoch - est.epoch) / PREDICT_STEP)))
         marks = list(np.linspace(est.epoch, float(epoch), k + 1))
     x, P = est.params[:6].copy(), est.covariance.copy()
+    Pn = None if est.noise_covariance is None else est.noise_covariance.copy()
     for ta, tb in zip(marks[:-1], marks[1:]):
         x, Phi = step(ta, x, tb)
         F[:6, :6] = Phi
         P = F @ P @ F.T
+        Pn = None if Pn is None else F @ Pn @ F.T
         if q is not None and np.any(q):
             P[:6, :6] += snc_process_noise(tb - ta, q)
+            if Pn is not None:
+                Pn[:6, :6] += snc_process_noise(tb - ta, q)
     out = Estimate(**{**est.__dict__})
     out.epoch = float(epoch)
     out.params = np.concatenate([x, est.params[6:]])
     out.covariance = 0.5 * (P + P.T)
+    out.noise_covariance = None if Pn is None else 0.5 * (Pn + Pn.T)
     return out

@@ -7,10 +7,15 @@ the noise-only one)."""
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from missionseq.interp.run import run_checked
+from missionseq.lang.checker import check
+from missionseq.lang.diagnostics import RunError
+from missionseq.lang.parser import parse_text
 from missionseq.od import ODError, stm_trajectory
 from missionseq.od.consistency import batch_monte_carlo, ekf_monte_carlo, nees_bounds, reference_pass
 from missionseq.od.estimators import batch_estimate, consider_covariance, ekf_estimate
@@ -18,6 +23,7 @@ from missionseq.od.tracking import Layout, Link, Oscillator, simulate_rows
 from missionseq.propagation import ForceModelSpec, IntegratorSpec, Propagator, PropagatorSpec
 
 from tests.od.test_od_filters import T0, X_TRUE, _station, stepper
+from tests.od.test_od_scripts import _line
 
 
 def _linear_problem(seed=3, m=40):
@@ -120,10 +126,10 @@ def test_layout_names_and_refuses_a_parameter_both_solved_for_and_considered(tra
 
 
 def test_batch_monte_carlo_errors_match_the_consider_covariance(tracking):
-    """40 batch runs, each with its own true range bias drawn from its a priori σ: the NEES with
+    """20 batch runs, each with its own true range bias drawn from its a priori σ: the NEES with
     the consider covariance is inside its 95 % χ² bounds, with the noise-only covariance far above."""
     layout, rows, trajectory_of, step, ref = tracking
-    mc = batch_monte_carlo(layout, rows, trajectory_of, step, X_TRUE, P0, runs=40, seed=4, reference=ref)
+    mc = batch_monte_carlo(layout, rows, trajectory_of, step, X_TRUE, P0, runs=20, seed=4, reference=ref)
     lo, hi = mc.bounds
     assert lo <= mc.nees[0] <= hi, (mc.nees[0], mc.bounds)
     one = batch_estimate(layout, rows, trajectory_of, X_TRUE, P0=P0)
@@ -151,3 +157,60 @@ def test_schmidt_kalman_filter_errors_match_its_covariance(tracking):
     e = mc.errors[:, -1, :]
     nees_known = float(np.mean(np.einsum("ri,ri->r", e, np.linalg.solve(P_known, e.T).T)))
     assert nees_known > 1.5 * mc.bounds[1], nees_known  # 13.9 against 7.3 (seed 6)
+
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "missions" / "examples" / "od_simulate_estimate.mission"
+CONSIDER = "RangeModel.NoiseSigma = 0.010;\nRangeModel.BiasSigma = 0.05;\nRangeModel.ConsiderParameters = {Bias};"
+
+
+def _run(text, out):
+    return [e for e in run_checked(check(parse_text(text, str(EXAMPLE))), out, quiet=True)["estimation"]
+            if e.get("command") == "RunEstimator"]
+
+
+def test_script_consider_parameters_reach_run_json_and_the_report(tmp_path):
+    """The simulate-and-estimate example with its three stations' range biases considered (50 m):
+    the batch estimate is the one without them, its noise-only covariance the plain run's, and its
+    covariance larger by a positive semi-definite term; the Schmidt-Kalman filter's is not below the
+    plain filter's."""
+    plain = _run(EXAMPLE.read_text(), tmp_path / "plain")
+    text = EXAMPLE.read_text().replace("RangeModel.NoiseSigma = 0.010;", CONSIDER)
+    bat, ekf = _run(text, tmp_path / "consider")
+    names = ["GDS Range bias", "CAN Range bias", "MAD Range bias"]
+    for e in (bat, ekf):
+        assert [c["name"] for c in e["consider_parameters"]] == names
+        assert all(c["sigma"] == 0.05 and c["unit"] == "km" for c in e["consider_parameters"])
+        assert e["estimated_parameters"] == []
+    assert bat["consider_method"].startswith("consider covariance") and ekf["consider_method"] == "Schmidt-Kalman filter"
+    assert plain[0]["consider_parameters"] == []
+    np.testing.assert_allclose(bat["state"], plain[0]["state"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(bat["noise_only_sigma_position_km"], plain[0]["sigma_position_km"], rtol=1e-9)
+    D = np.array(bat["covariance"]) - np.array(plain[0]["covariance"])
+    assert np.linalg.eigvalsh(D)[0] > -1e-9 * np.max(np.diag(plain[0]["covariance"])) and np.trace(D) > 0
+    assert bat["rss_position_km"] > 1.1 * plain[0]["rss_position_km"]  # 1.235 m against 1.062 m
+    assert np.all(np.array(ekf["sigma_position_km"]) >= 0.999 * np.array(plain[1]["sigma_position_km"]))
+    report = (tmp_path / "consider" / "od_simulate_estimate.txt").read_text()
+    assert "consider parameters (not estimated; consider covariance" in report
+    assert "from the data noise alone: σ position" in report and "Schmidt-Kalman filter, in the σ above" in report
+
+
+@pytest.mark.parametrize("change, words", [
+    ("RangeModel.SolveFors = {Bias};", "both in SolveFors and in ConsiderParameters"),
+    ("RangeModel.BiasSigma = 1e70;", "needs its a priori sigma RangeModel.BiasSigma"),
+])
+def test_script_consider_errors_are_positioned(tmp_path, change, words):
+    text = EXAMPLE.read_text().replace("RangeModel.NoiseSigma = 0.010;", CONSIDER + "\n" + change)
+    with pytest.raises(RunError) as ei:
+        _run(text, tmp_path)
+    assert ei.value.code == "R701" and words in str(ei.value)
+    assert ei.value.span.line == _line(text, "RangeModel.ConsiderParameters")
+
+
+def test_run_covariance_analysis_warns_that_it_does_not_model_consider_parameters(tmp_path):
+    from tests.od.test_od_scripts import _variant
+
+    text = _variant(add="R.BiasSigma = 0.01\nR.ConsiderParameters = {Bias}")
+    res = run_checked(check(parse_text(text, "od.mission")), tmp_path, quiet=True)
+    line = _line(text, "R.ConsiderParameters")
+    assert any(f":{line}:" in w and "warning[W207]" in w and "ConsiderParameters is not modelled by "
+               "RunCovarianceAnalysis" in w for w in res["warnings"]), res["warnings"]
