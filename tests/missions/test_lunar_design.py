@@ -1,0 +1,60 @@
+"""The minimum-fuel design scripts (missions/lunar_cubesat/design*.inc, issue 9), on a short grid.
+
+Checked against what the construction implies, not against the scripts' own output only: the
+filled guess is continuous everywhere except where the forward fill (from deployment) and the
+backward fill (from the DRO) meet, so the mismatches at IPOPT's first point are at that node
+alone; the ΔV reported is T·t/m of the thrust-on time (6.171 m/s per day
+at 1 mN on 14 kg, the paper's conversion); the goals carry node and component in their names.
+The full design (31 nodes, 20 stages, IPOPT) is the docs page's run, not a test: it takes ~10 min.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import missionseq
+
+HERE = Path(__file__).resolve().parents[2] / "missions" / "lunar_cubesat"
+
+
+def _short(tmp_path: Path) -> Path:
+    """design.mission on 6 nodes (days 9-24, before the long-burn window, moved to days 30-60, so
+    that the backward fill, which coasts, and the forward arcs, which burn only Dmin per segment,
+    fly the same dynamics), no continuation stage (NHom = 0), 1 IPOPT iteration; parameters
+    only, the scripts as they are."""
+    text = (HERE / "design.mission").read_text()
+    text = text.replace("#Include '", f"#Include '{HERE}/")
+    text = text.replace("BeginMissionSequence;", """NNode = 6;
+MatchNode = 4;
+LStart = 30;
+LEnd = 60;
+NHom = 0;
+NLP.MaximumIterations = 1;
+BeginMissionSequence;""")
+    path = tmp_path / "short_design.mission"
+    path.write_text(text)
+    return path
+
+
+def test_short_design_fills_the_guess_and_reports_consistent_dv(tmp_path):
+    results = missionseq.load(_short(tmp_path), include_path=[HERE]).run(out=tmp_path / "out")
+    (opt,) = results["solvers"]
+    assert opt["kind"] == "Optimize" and opt["derivatives"] == "stm"
+    names = [n for n in opt["goals"] if n != "objective"]
+    miss = names[:7 * 6]
+    assert miss[0] == "Miss(1, 1) = 0" and miss[-1] == "Miss(7, 6) = 0"   # node and component
+    assert names[42] == "FlybyAlt >= MinFlybyAlt" and len(names) == 42 + 1 + 6
+    e0 = np.array(opt["history"][0]["errors"][:42])
+    junction = [i for i, n in enumerate(miss) if n.startswith("Miss(5, ")]  # arc 4 -> 5: the fills meet
+    assert e0[junction].max() > 1.0                          # > 1000 km or 1 m/s
+    assert np.delete(e0, junction).max() < 1e-2 * e0[junction].max()   # continuous elsewhere
+    summary = (tmp_path / "out" / "design_summary.txt").read_text().splitlines()
+    last = lambda key: [ln for ln in summary if ln.startswith(key)][-1]  # noqa: E731 (the first may be the header)
+    total = last("total dV")
+    dv, prop = (float(v) for v in total.split()[-2:])
+    pre, segs = last("pre-flyby").split(), last("segment burns").split()
+    days = float(pre[-4]) + float(segs[-2]) + 7.0            # pre-flyby + segments + DRO insertion
+    assert dv == pytest.approx(days * 0.001 * 86400 / 14.0, rel=1e-9)   # T t / m
+    assert prop == pytest.approx(days * 86400 * 0.001 / (9.80665 * 1500), rel=1e-9)  # F t / (g0 Isp)
