@@ -4,7 +4,6 @@ test), an explicit :class:`RunContext`, and no mutation of the AST.
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
