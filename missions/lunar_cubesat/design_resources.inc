@@ -72,6 +72,11 @@ NLP.Tolerance = 1e-6;
 NLP.FeasibilityTolerance = 1e-5;
 NLP.acceptable_tol = 1e-4;
 NLP.mu_strategy = adaptive;
+% the objective (days of thrust, about 60) scaled by 1/100 against the continuity constraints:
+% unscaled, the iterates swing between near-feasible points and violations of 10-100 and
+% IPOPT stops at MaximumIterations (best iterate 5.1e-5 from continuity after 400 iterations);
+% scaled, it converges (docs/lunar_cubesat.md)
+NLP.obj_scaling_factor = 0.01;
 % IPOPT's own iteration log (objective, inf_pr, inf_du per iteration)
 NLP.output_file = 'design_ipopt.txt';
 NLP.file_print_level = 5;
