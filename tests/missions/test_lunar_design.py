@@ -5,7 +5,7 @@ filled guess is continuous everywhere except where the forward fill (from deploy
 backward fill (from the DRO) meet, so the mismatches at IPOPT's first point are at that node
 alone; the ΔV reported is T·t/m of the thrust-on time (6.171 m/s per day
 at 1 mN on 14 kg, the paper's conversion); the goals carry node and component in their names.
-The full design (31 nodes, 20 stages, IPOPT) is the docs page's run, not a test: it takes ~10 min.
+The full design (31 nodes, 20 continuation stages, IPOPT) is the slow test: about 4 minutes.
 """
 from __future__ import annotations
 
@@ -58,3 +58,21 @@ def test_short_design_fills_the_guess_and_reports_consistent_dv(tmp_path):
     days = float(pre[-4]) + float(segs[-2]) + 7.0            # pre-flyby + segments + DRO insertion
     assert dv == pytest.approx(days * 0.001 * 86400 / 14.0, rel=1e-9)   # T t / m
     assert prop == pytest.approx(days * 86400 * 0.001 / (9.80665 * 1500), rel=1e-9)  # F t / (g0 Isp)
+
+
+@pytest.mark.slow
+def test_full_design_converges_below_the_corrector_design(tmp_path):
+    """design.mission as it is: IPOPT reaches an optimal point, continuous to 1e-5 (10 m,
+    0.01 mm/s) at every node, with a total ΔV (T·t/m) below transfer.mission's 416.0 m/s design
+    and the flyby above 100 km (docs/lunar_cubesat.md: 408.7 m/s)."""
+    results = missionseq.load(HERE / "design.mission").run(out=tmp_path)
+    opt = results["solvers"][-1]
+    assert opt["kind"] == "Optimize" and opt["converged"], opt["message"]
+    goals = {k: v for k, v in opt["goals"].items() if k != "objective"}
+    assert max(v["violation"] for v in goals.values()) <= 1e-5
+    assert goals["FlybyAlt >= MinFlybyAlt"]["difference"] >= 0.0
+    total = [ln for ln in (tmp_path / "design_summary.txt").read_text().splitlines()
+             if ln.startswith("total dV")][-1]
+    dv = float(total.split()[-2])
+    assert dv == pytest.approx((opt["goals"]["objective"] + 7.0) * 0.001 * 86400 / 14.0, rel=1e-9)
+    assert dv < 416.0
