@@ -160,6 +160,7 @@ def plot_output_clouds(
     ref = ref_res.mean
     nrows = int(np.ceil(len(pr) / ncols))
     fig, axes = _figure(nrows, min(ncols, len(pr)), (4.0 * min(ncols, len(pr)), 3.6 * nrows))
+    styles = _line_styles(items)
     for k, ax in enumerate(axes.flat):
         if k >= len(pr):
             ax.set_visible(False)
@@ -169,7 +170,6 @@ def plot_output_clouds(
             if r.method == "MC":
                 Y = (r.outputs[r.ok] - ref) * scale
                 ax.plot(Y[:, i], Y[:, j], ".", color="0.6", ms=2, alpha=0.6, label=f"{label} samples")
-        styles = _line_styles(items)
         for label, r in items:
             if not r.success:
                 continue
@@ -208,6 +208,7 @@ def plot_mc_convergence(
     nrows = int(np.ceil(panels / nc))
     fig, axes = _figure(nrows, nc, (3.6 * nc, 3.0 * nrows))
     refs = list((references or {}).items())
+    styles = _line_styles(refs, first=1)  # dashed first: the MC line is solid
     for k, ax in enumerate(axes.flat):
         if k >= panels:
             ax.set_visible(False)
@@ -220,7 +221,6 @@ def plot_mc_convergence(
             ref_vals = [(l, r.delta_of(comps)) for l, r in refs]
         ax.fill_between(n, lo * scale, hi * scale, color="0.85", label="95 % CI")
         ax.plot(n, y * scale, color="k", lw=1.0, label=mc.method)
-        styles = _line_styles(refs, first=1)  # dashed first: the MC line is solid
         for label, v in ref_vals:
             if np.isfinite(v):
                 color, ls = styles[label]

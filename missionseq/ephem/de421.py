@@ -90,6 +90,7 @@ class DE421Ephemeris:
         gm["EarthMoonBarycenter"] = gmb
         self.gm = gm
         self._weights_cache: dict[tuple[str, str], dict[str, float]] = {}
+        self._series: dict[str, np.ndarray] = {}
 
     # ------------------------------------------------------------------ algebra
     def _body_terms(self, body: str) -> dict[str, Fraction]:
@@ -117,8 +118,11 @@ class DE421Ephemeris:
     def series(self, name: str) -> np.ndarray:
         """Raw coefficient array ``float64[nset, 3, ncoef]`` of a DE421 series (e.g. ``'moon'``),
         read-only (shared by every provider of the process)."""
-        arr = self._eph.load(name)
-        arr.flags.writeable = False
+        arr = self._series.get(name)
+        if arr is None:
+            arr = self._eph.load(name)
+            arr.flags.writeable = False
+            self._series[name] = arr
         return arr
 
     def interval_seconds(self, name: str) -> float:
