@@ -136,6 +136,15 @@ def _scale_to_tai(a, b, scale: str, leap: LeapSecondTable):
     raise TimeFormatError(f"unknown time scale '{scale}'")
 
 
+def _rescale(a, b, src: str, dst: str, leap: LeapSecondTable):
+    """(day, sec) in ``src`` -> the same instant in ``dst``, through TAI; the identity when the
+    scales are equal (no round trip: TDB's TT inversion costs three series)."""
+    if src == dst:
+        return a, b
+    day, sec = _scale_to_tai(a, b, src, leap)
+    return _tai_to_scale(day, sec, dst, leap)
+
+
 def _to_calendar(day, sec):
     """(day, sec) from J2000 -> calendar (mjd, sod) of a uniform (86400 s/day) scale."""
     x = np.asarray(sec, dtype=np.float64) + 43200.0
@@ -276,11 +285,7 @@ def _to_tdb(value, fmt: str, leap: LeapSecondTable | None):
                 raise TimeFormatError("ModJulian epoch is not finite")
         a, b = _mjd_to_pair(v, utc=(scale == "UTC"))
         shape = np.shape(value)
-    if scale == "TDB":
-        day, sec = a, b
-    else:
-        day, sec = _scale_to_tai(a, b, scale, leap)
-        day, sec = _tai_to_scale(day, sec, "TDB", leap)
+    day, sec = _rescale(a, b, scale, "TDB", leap)
     t = _join(day, sec).reshape(shape)
     return float(t) if scalar else t
 
@@ -323,11 +328,7 @@ def _from_tdb(t, fmt: str, decimals: int, leap: LeapSecondTable | None):
     scale, rep = parse_format(fmt)
     scalar = np.ndim(t) == 0
     day, sec = _split(np.asarray(t, dtype=np.float64))
-    if scale == "TDB":      # no round trip through TAI (its TT<->TDB inversion costs three series)
-        a, b = day, sec
-    else:
-        day, sec = _scale_to_tai(day, sec, "TDB", leap)
-        a, b = _tai_to_scale(day, sec, scale, leap)
+    a, b = _rescale(day, sec, "TDB", scale, leap)
     if rep == "ModJulian":
         v = _pair_to_mjd(a, b, utc=(scale == "UTC"))
         return float(v) if scalar else v
@@ -396,8 +397,7 @@ def utc_iso(t, decimals: int = 6, leap: LeapSecondTable | None = None):
     leap = leap or default_leap_seconds()
     scalar = np.ndim(t) == 0
     day, sec = _split(np.asarray(t, dtype=np.float64))
-    day, sec = _scale_to_tai(day, sec, "TDB", leap)
-    mjd, sod = _tai_to_scale(day, sec, "UTC", leap)
+    mjd, sod = _rescale(day, sec, "TDB", "UTC", leap)
     texts = _format_utc(mjd, sod, decimals, leap, iso=True)
     return texts[0] if scalar else texts
 
@@ -411,7 +411,6 @@ def from_utc_iso(text: str | Sequence[str], leap: LeapSecondTable | None = None)
     mjd = np.array([p[0] for p in pairs], dtype=np.int64)
     sod = np.array([p[1] for p in pairs], dtype=np.float64)
     _check_utc_day(mjd, sod, leap, text)
-    day, sec = _scale_to_tai(mjd, sod, "UTC", leap)
-    day, sec = _tai_to_scale(day, sec, "TDB", leap)
+    day, sec = _rescale(mjd, sod, "UTC", "TDB", leap)
     t = _join(day, sec)
     return float(t[0]) if scalar else t
